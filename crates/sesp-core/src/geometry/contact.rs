@@ -1,0 +1,170 @@
+//! Contacts between two placed shapes: every place where they touch.
+//!
+//! A concave pair can touch at several places (a semicircle resting in another at both
+//! tips). All segment pairs closer than the sum of half-widths are found; pairs that are
+//! neighbours along both centre lines belong to one contact, which reports its deepest
+//! pair. When the two centre lines cross, the closest-point normal is undefined; the
+//! contact then takes the minimum translation that un-crosses the two segments.
+
+use super::overlap::{near_leaf_pairs, pair_frame, segment_pair};
+use super::pose::{PeriodicBox, Pose};
+use super::shape::Shape;
+use crate::error::Result;
+use std::collections::HashMap;
+
+/// One contact between bodies a and b, in the lab frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Midpoint of the overlap region, next to a's origin (not wrapped into the box).
+    pub point: [f64; 2],
+    /// Unit normal pointing from a towards b: pushing b along it separates the pair.
+    pub normal: [f64; 2],
+    /// Overlap depth (> 0): how far b must move along `normal` to just touch.
+    pub depth: f64,
+    /// Segment of a's centre line at this contact.
+    pub segment_a: usize,
+    /// Segment of b's centre line at this contact.
+    pub segment_b: usize,
+}
+
+/// Every contact between the two thick shapes (empty when they do not overlap).
+pub fn contacts(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> Result<Vec<Contact>> {
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else { return Ok(Vec::new()) };
+    let m = f.margin;
+    // (i, j) -> (depth, point, normal) in a's frame
+    let mut hits: HashMap<(u32, u32), (f64, [f64; 2], [f64; 2])> = HashMap::new();
+    for (i, j) in near_leaf_pairs(a, b, &f.iso, m) {
+        let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
+        let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
+        let d = dx.hypot(dy);
+        if d >= m {
+            continue;
+        }
+        let scale = 1.0 + a.bounding_radius() + b.bounding_radius();
+        let (normal, depth) = if d > 1e-12 * scale {
+            ([dx / d, dy / d], m - d)
+        } else {
+            let (n, extra) = uncross(a, b, &f.iso, seg_a, j);
+            (n, m + extra)
+        };
+        let ra = a.radius();
+        let p = [qa[0] + normal[0] * (ra - 0.5 * depth), qa[1] + normal[1] * (ra - 0.5 * depth)];
+        hits.insert((i, j), (depth, p, normal));
+    }
+    // Group hits that are neighbours along both centre lines (union-find).
+    let keys: Vec<(u32, u32)> = {
+        let mut k: Vec<_> = hits.keys().copied().collect();
+        k.sort_unstable();
+        k
+    };
+    let index: HashMap<(u32, u32), usize> = keys.iter().enumerate().map(|(n, &k)| (k, n)).collect();
+    let mut parent: Vec<usize> = (0..keys.len()).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let (na, nb) = (a.segments().len() as i64, b.segments().len() as i64);
+    let step = |s: u32, ds: i64, n: i64, closed: bool| -> Option<u32> {
+        let t = s as i64 + ds;
+        if closed {
+            Some(t.rem_euclid(n) as u32)
+        } else if (0..n).contains(&t) {
+            Some(t as u32)
+        } else {
+            None
+        }
+    };
+    for (n, &(i, j)) in keys.iter().enumerate() {
+        for di in -1..=1 {
+            for dj in -1..=1 {
+                let (Some(i2), Some(j2)) = (step(i, di, na, a.is_closed()), step(j, dj, nb, b.is_closed())) else { continue };
+                if let Some(&n2) = index.get(&(i2, j2)) {
+                    let (r1, r2) = (root(&mut parent, n), root(&mut parent, n2));
+                    if r1 != r2 {
+                        parent[r1.max(r2)] = r1.min(r2);
+                    }
+                }
+            }
+        }
+    }
+    let mut best: HashMap<usize, usize> = HashMap::new();
+    for n in 0..keys.len() {
+        let r = root(&mut parent, n);
+        let e = best.entry(r).or_insert(n);
+        if hits[&keys[n]].0 > hits[&keys[*e]].0 {
+            *e = n;
+        }
+    }
+    let mut reps: Vec<usize> = best.into_values().collect();
+    reps.sort_unstable();
+    let (s, c) = pa.angle.sin_cos();
+    let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
+    Ok(reps
+        .into_iter()
+        .map(|n| {
+            let (i, j) = keys[n];
+            let (depth, p, normal) = hits[&keys[n]];
+            let pl = rot(p);
+            Contact {
+                point: [pa.x + pl[0], pa.y + pl[1]],
+                normal: rot(normal),
+                depth,
+                segment_a: i as usize,
+                segment_b: j as usize,
+            }
+        })
+        .collect())
+}
+
+/// For crossing centre-line segments: the shortest translation of b's segment that
+/// un-crosses it from a's (along a normal of either segment), as (unit direction from a
+/// to b, length).
+fn uncross(a: &Shape, b: &Shape, iso: &parry2d_f64::math::Isometry<f64>, seg_a: [f64; 4], j: u32) -> ([f64; 2], f64) {
+    let _ = a;
+    let [b0, b1] = b.segments()[j as usize];
+    let p0 = iso * parry2d_f64::math::Point::new(b0[0], b0[1]);
+    let p1 = iso * parry2d_f64::math::Point::new(b1[0], b1[1]);
+    let (ax, ay, adx, ady) = (seg_a[0], seg_a[1], seg_a[2], seg_a[3]);
+    let (bx, by, bdx, bdy) = (p0.x, p0.y, p1.x - p0.x, p1.y - p0.y);
+    let mut best = ([0.0, 1.0], f64::INFINITY);
+    // Along a's normal: move b until both its ends are on one side of a's line.
+    let la = adx.hypot(ady);
+    if la > 0.0 {
+        let n = [-ady / la, adx / la];
+        let s0 = (bx - ax) * n[0] + (by - ay) * n[1];
+        let s1 = (p1.x - ax) * n[0] + (p1.y - ay) * n[1];
+        // push b along +n by -min(s) or along -n by max(s)
+        let up = -s0.min(s1);
+        let down = s0.max(s1);
+        if up.max(0.0) < best.1 {
+            best = (n, up.max(0.0));
+        }
+        if down.max(0.0) < best.1 {
+            best = ([-n[0], -n[1]], down.max(0.0));
+        }
+    }
+    // Along b's normal: move b until a's ends are on one side of b's line.
+    let lb = bdx.hypot(bdy);
+    if lb > 0.0 {
+        let n = [-bdy / lb, bdx / lb];
+        let s0 = (ax - bx) * n[0] + (ay - by) * n[1];
+        let s1 = (ax + adx - bx) * n[0] + (ay + ady - by) * n[1];
+        // a's ends at signed s relative to b's line; moving b by +n·t shifts them by -t.
+        let up = s0.max(s1); // move b along -n? a's points need to be all below: s - t <= 0
+        let down = -s0.min(s1);
+        if up.max(0.0) < best.1 {
+            best = ([-n[0], -n[1]], up.max(0.0));
+        }
+        if down.max(0.0) < best.1 {
+            best = (n, down.max(0.0));
+        }
+    }
+    if !best.1.is_finite() {
+        // both degenerate (coincident points): push along +x of a's frame.
+        return ([1.0, 0.0], 0.0);
+    }
+    best
+}

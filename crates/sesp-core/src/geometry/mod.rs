@@ -1,0 +1,17 @@
+//! Geometry: shapes, poses, periodic boxes, overlap, distance and contacts.
+//!
+//! Poses are `(x, y, angle)`: (x, y) is where the body-frame origin sits in the lab
+//! frame (for a SeSP, the curve's centre, its "centre of curvature"), `angle` the
+//! rotation of the body frame in radians.
+
+pub mod contact;
+pub mod overlap;
+pub mod pose;
+pub mod shape;
+pub mod superellipse;
+pub mod union;
+
+pub use contact::{contacts, Contact};
+pub use overlap::{distance, overlaps, overlaps_many};
+pub use pose::{PeriodicBox, Pose};
+pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};

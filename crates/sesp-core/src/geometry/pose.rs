@@ -1,0 +1,82 @@
+//! Poses and periodic boxes.
+
+use super::shape::Shape;
+use crate::error::{Result, SespError};
+
+/// Where a body sits: its body-frame origin at (x, y) in the lab frame, rotated by
+/// `angle` radians. For a SeSP the origin is the curve's centre ("centre of curvature").
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// Lab-frame x of the body origin.
+    pub x: f64,
+    /// Lab-frame y of the body origin.
+    pub y: f64,
+    /// Rotation of the body frame, radians.
+    pub angle: f64,
+}
+
+impl Pose {
+    /// A pose from its three numbers.
+    pub const fn new(x: f64, y: f64, angle: f64) -> Self {
+        Pose { x, y, angle }
+    }
+
+    /// Errors unless every component is finite; `name` is the parameter reported.
+    pub fn check(&self, name: &'static str) -> Result<()> {
+        if self.x.is_finite() && self.y.is_finite() && self.angle.is_finite() {
+            Ok(())
+        } else {
+            Err(SespError::invalid(name, format!("({}, {}, {})", self.x, self.y, self.angle), "finite (x, y, angle)"))
+        }
+    }
+}
+
+/// A periodic rectangular box [0, lx) × [0, ly) used with the minimum-image convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodicBox {
+    /// Side along x.
+    pub lx: f64,
+    /// Side along y.
+    pub ly: f64,
+}
+
+impl PeriodicBox {
+    /// A box with finite positive sides.
+    pub fn new(lx: f64, ly: f64) -> Result<Self> {
+        for (name, v) in [("box[0]", lx), ("box[1]", ly)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SespError::invalid(name, v, "box sides must be finite and > 0"));
+            }
+        }
+        Ok(PeriodicBox { lx, ly })
+    }
+
+    /// The minimum image of a displacement.
+    #[inline]
+    pub fn wrap(&self, d: [f64; 2]) -> [f64; 2] {
+        [d[0] - self.lx * (d[0] / self.lx).round(), d[1] - self.ly * (d[1] / self.ly).round()]
+    }
+
+    /// Errors unless only one periodic image of `b` can reach `a`: each side must be at
+    /// least twice the sum of the bounding radii.
+    pub fn check_pair(&self, a: &Shape, b: &Shape) -> Result<()> {
+        let needed = 2.0 * (a.bounding_radius() + b.bounding_radius());
+        if self.lx < needed || self.ly < needed {
+            Err(SespError::BoxTooSmall { lx: self.lx, ly: self.ly, needed })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Pose of body b in the frame of body a: (dx, dy, dangle) with the displacement
+/// minimum-imaged in `pbox` when given.
+#[inline]
+pub fn relative(pa: &Pose, pb: &Pose, pbox: Option<&PeriodicBox>) -> Pose {
+    let mut d = [pb.x - pa.x, pb.y - pa.y];
+    if let Some(bx) = pbox {
+        d = bx.wrap(d);
+    }
+    let (s, c) = pa.angle.sin_cos();
+    Pose { x: c * d[0] + s * d[1], y: -s * d[0] + c * d[1], angle: pb.angle - pa.angle }
+}

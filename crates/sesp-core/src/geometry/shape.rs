@@ -1,0 +1,233 @@
+//! A particle shape: a centre line (polyline in the body frame) thickened by a
+//! half-width, i.e. the Minkowski sum of the line with a disk.
+
+use super::superellipse::{sesp_centre_line, Superellipse};
+use super::union::{moments, rings, union_boundary, Moments};
+use crate::error::{positive, Result, SespError};
+use parry2d_f64::bounding_volume::Aabb;
+use parry2d_f64::math::Point;
+use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use std::f64::consts::TAU;
+
+/// Default chord tolerance of the adaptive sampling, in units of the curve's half-width.
+///
+/// Chosen from the accuracy-vs-time table in `docs/accuracy.md`: at 1e-4 the area of
+/// every shape of the validation grid is within 1e-4 (relative) of the exact thick curve,
+/// and a tighter value costs overlap time for no visible gain.
+pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+
+/// What a shape was built from, kept for provenance and for `repr`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShapeKind {
+    /// A superellipse sector particle.
+    Sesp {
+        /// Exponent on x.
+        n: f64,
+        /// Exponent on y.
+        m: f64,
+        /// Opening aperture (polar angle, radians).
+        psi: f64,
+        /// Aspect ratio A.
+        aspect: f64,
+        /// Chord tolerance used for sampling.
+        tolerance: f64,
+    },
+    /// A disk (a point centre line).
+    Disk,
+    /// A straight rod (spherocylinder).
+    Rod {
+        /// Spine length (tip to tip is `length + thickness`).
+        length: f64,
+    },
+    /// A user polyline.
+    Polyline,
+}
+
+/// A thick centre line with its collision structure and exact mass properties.
+#[derive(Debug, Clone)]
+pub struct Shape {
+    kind: ShapeKind,
+    vertices: Vec<[f64; 2]>,
+    closed: bool,
+    radius: f64,
+    /// Segment endpoints in the body frame; a disk has one degenerate segment.
+    segments: Vec<[[f64; 2]; 2]>,
+    bvh: Bvh,
+    mass: Moments,
+    arc_length: f64,
+    bounding_radius: f64,
+}
+
+impl Shape {
+    /// A SeSP: the part of |x/A|^n + |y|^m = 1 at polar angles ψ/2 ≤ φ ≤ 2π − ψ/2,
+    /// thickened to `thickness`, sampled to chord `tolerance`.
+    pub fn sesp(n: f64, psi: f64, thickness: f64, m: Option<f64>, aspect: f64, tolerance: Option<f64>) -> Result<Self> {
+        let n = positive("n", n)?;
+        let m = positive("m", m.unwrap_or(n))?;
+        let aspect = positive("aspect", aspect)?;
+        if !(psi.is_finite() && (0.0..TAU).contains(&psi)) {
+            return Err(SespError::invalid("psi", psi, "0 <= psi < 2*pi (radians)"));
+        }
+        let thickness = positive("thickness", thickness)?;
+        let tolerance = positive("tolerance", tolerance.unwrap_or(DEFAULT_TOLERANCE))?;
+        if tolerance < 1e-9 {
+            return Err(SespError::invalid("tolerance", tolerance, "1e-9 <= tolerance (finer sampling exhausts double precision)"));
+        }
+        let curve = Superellipse { n, m, aspect };
+        let (vertices, closed) = sesp_centre_line(&curve, psi, tolerance);
+        Ok(Self::build(ShapeKind::Sesp { n, m, psi, aspect, tolerance }, vertices, closed, 0.5 * thickness))
+    }
+
+    /// A disk of the given radius centred on the origin.
+    pub fn disk(radius: f64) -> Result<Self> {
+        let radius = positive("radius", radius)?;
+        Ok(Self::build(ShapeKind::Disk, vec![[0.0, 0.0]], false, radius))
+    }
+
+    /// A rod (spherocylinder) along x, centred on the origin, with spine `length`.
+    pub fn rod(length: f64, thickness: f64) -> Result<Self> {
+        let length = positive("length", length)?;
+        let thickness = positive("thickness", thickness)?;
+        let h = 0.5 * length;
+        Ok(Self::build(ShapeKind::Rod { length }, vec![[-h, 0.0], [h, 0.0]], false, 0.5 * thickness))
+    }
+
+    /// A user polyline thickened to `thickness`; `closed` joins the last vertex to the first.
+    pub fn polyline(vertices: &[[f64; 2]], thickness: f64, closed: bool) -> Result<Self> {
+        let thickness = positive("thickness", thickness)?;
+        if vertices.is_empty() {
+            return Err(SespError::invalid("vertices", "[]", "at least one vertex"));
+        }
+        if let Some(bad) = vertices.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            return Err(SespError::invalid("vertices", format!("{bad:?}"), "finite coordinates"));
+        }
+        let mut v: Vec<[f64; 2]> = Vec::with_capacity(vertices.len());
+        for &p in vertices {
+            if v.last() != Some(&p) {
+                v.push(p);
+            }
+        }
+        if closed && v.len() > 1 && v.first() == v.last() {
+            v.pop();
+        }
+        let closed = closed && v.len() > 2;
+        Ok(Self::build(ShapeKind::Polyline, v, closed, 0.5 * thickness))
+    }
+
+    fn build(kind: ShapeKind, vertices: Vec<[f64; 2]>, closed: bool, radius: f64) -> Self {
+        let k = vertices.len();
+        let mut segments: Vec<[[f64; 2]; 2]> = if k == 1 {
+            vec![[vertices[0], vertices[0]]]
+        } else {
+            let ns = if closed { k } else { k - 1 };
+            (0..ns).map(|i| [vertices[i], vertices[(i + 1) % k]]).collect()
+        };
+        segments.shrink_to_fit();
+        let aabbs: Vec<Aabb> = segments
+            .iter()
+            .map(|[a, b]| {
+                Aabb::new(
+                    Point::new(a[0].min(b[0]), a[1].min(b[1])),
+                    Point::new(a[0].max(b[0]), a[1].max(b[1])),
+                )
+            })
+            .collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+        let mass = moments(&union_boundary(&vertices, closed, radius));
+        let arc_length = segments.iter().map(|[a, b]| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()).sum();
+        let bounding_radius = vertices.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max) + radius;
+        Shape { kind, vertices, closed, radius, segments, bvh, mass, arc_length, bounding_radius }
+    }
+
+    /// What the shape was built from.
+    pub fn kind(&self) -> &ShapeKind {
+        &self.kind
+    }
+    /// Centre-line vertices in the body frame.
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+    /// Whether the centre line is a closed loop.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+    /// Full thickness (twice the half-width).
+    pub fn thickness(&self) -> f64 {
+        2.0 * self.radius
+    }
+    /// Half-width: the radius of the disk swept along the centre line.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+    /// Centre-line segments in the body frame.
+    pub fn segments(&self) -> &[[[f64; 2]; 2]] {
+        &self.segments
+    }
+    /// BVH over the segments' (unthickened) bounding boxes; leaf `i` is segment `i`.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+    /// Exact area of the thick shape (union of the swept disk, self-overlap counted once).
+    pub fn area(&self) -> f64 {
+        self.mass.area
+    }
+    /// Centroid of the thick shape in the body frame.
+    pub fn centroid(&self) -> [f64; 2] {
+        [self.mass.mx / self.mass.area, self.mass.my / self.mass.area]
+    }
+    /// Polar moment of inertia about the centroid at unit areal density.
+    pub fn inertia(&self) -> f64 {
+        let c = self.centroid();
+        self.mass.j - self.mass.area * (c[0] * c[0] + c[1] * c[1])
+    }
+    /// Length of the centre line (the polyline).
+    pub fn arc_length(&self) -> f64 {
+        self.arc_length
+    }
+    /// Largest distance from the body-frame origin to any point of the thick shape.
+    pub fn bounding_radius(&self) -> f64 {
+        self.bounding_radius
+    }
+    /// Boundary rings of the thick shape (outer counter-clockwise, holes clockwise), with
+    /// arcs drawn at most `max_step` radians per chord.
+    pub fn outline(&self, max_step: f64) -> Vec<Vec<[f64; 2]>> {
+        rings(&union_boundary(&self.vertices, self.closed, self.radius), max_step)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn ring_area_is_two_pi_t() {
+        for t in [0.05, 0.1, 0.3] {
+            let s = Shape::sesp(2.0, 0.0, t, None, 1.0, Some(1e-6)).unwrap();
+            assert!(((s.area() - TAU * t) / (TAU * t)).abs() < 1e-6, "t={t} area={}", s.area());
+            assert!(s.centroid()[0].abs() < 1e-12 && s.centroid()[1].abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn arc_area_and_centroid() {
+        let (t, psi) = (0.1, PI / 2.0);
+        let s = Shape::sesp(2.0, psi, t, None, 1.0, Some(1e-6)).unwrap();
+        let exact = t * (TAU - psi) + PI * (t / 2.0).powi(2);
+        assert!(((s.area() - exact) / exact).abs() < 1e-6, "{} vs {exact}", s.area());
+        assert!(s.centroid()[1].abs() < 1e-12);
+        assert!(s.centroid()[0] < 0.0);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert!(Shape::sesp(0.0, 0.0, 0.1, None, 1.0, None).is_err());
+        assert!(Shape::sesp(f64::NAN, 0.0, 0.1, None, 1.0, None).is_err());
+        assert!(Shape::sesp(2.0, TAU, 0.1, None, 1.0, None).is_err());
+        assert!(Shape::sesp(2.0, -0.1, 0.1, None, 1.0, None).is_err());
+        assert!(Shape::sesp(2.0, 0.0, 0.0, None, 1.0, None).is_err());
+        assert!(Shape::sesp(2.0, 0.0, 0.1, None, 1.0, Some(0.0)).is_err());
+        assert!(Shape::disk(-1.0).is_err());
+        assert!(Shape::polyline(&[], 0.1, false).is_err());
+    }
+}

@@ -1,0 +1,16 @@
+//! # sesp-core
+//!
+//! Pure-Rust engine for packings and dispersions of superellipse sector particles
+//! (SeSPs). The pipeline is shape → sampling → dynamics → rigidity → analysis; this
+//! crate holds the physics of every stage and knows nothing of Python.
+//!
+//! - [`geometry`]: shapes, poses, periodic boxes, overlap, distance and contacts.
+//! - [`error`]: the one error type.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod geometry;
+
+pub use error::{Result, SespError};
+pub use geometry::{PeriodicBox, Pose, Shape};
