@@ -11,10 +11,11 @@ use std::f64::consts::TAU;
 
 /// Default chord tolerance of the adaptive sampling, in units of the curve's half-width.
 ///
-/// Chosen from the accuracy-vs-time table in `docs/accuracy.md`: at 1e-4 the area of
-/// every shape of the validation grid is within 1e-4 (relative) of the exact thick curve,
-/// and a tighter value costs overlap time for no visible gain.
-pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+/// Chosen from the accuracy-vs-time table in `docs/accuracy.md`: the worst area error
+/// over the validation grid (n = 0.5 … 20, all apertures, t = 0.05 … 0.3) is 5.6e-5
+/// relative at 1e-5 but 4.9e-4 at 1e-4, set by the cusps of n = 0.5, where the two arms
+/// of the tube overlap and the area is first-order in the chord error.
+pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
 /// What a shape was built from, kept for provenance and for `repr`.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,71 @@
+"""Type stubs of the native module (crates/sesp-py). Use the wrappers in `sesp`."""
+
+import numpy as np
+import numpy.typing as npt
+
+DEFAULT_TOLERANCE: float
+__version__: str
+
+class NativeShape:
+    @staticmethod
+    def sesp(
+        n: float,
+        psi: float,
+        thickness: float,
+        m: float | None = None,
+        aspect: float = 1.0,
+        tolerance: float | None = None,
+    ) -> NativeShape: ...
+    @staticmethod
+    def disk(radius: float) -> NativeShape: ...
+    @staticmethod
+    def rod(length: float, thickness: float) -> NativeShape: ...
+    @staticmethod
+    def polyline(vertices: npt.NDArray[np.float64], thickness: float, closed: bool) -> NativeShape: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def thickness(self) -> float: ...
+    @property
+    def closed(self) -> bool: ...
+    @property
+    def area(self) -> float: ...
+    @property
+    def centroid(self) -> tuple[float, float]: ...
+    @property
+    def inertia(self) -> float: ...
+    @property
+    def arc_length(self) -> float: ...
+    @property
+    def bounding_radius(self) -> float: ...
+    @property
+    def params(self) -> dict[str, float | str]: ...
+    def outline(self, max_step: float) -> list[npt.NDArray[np.float64]]: ...
+
+def overlaps_many(
+    a: NativeShape,
+    poses_a: npt.NDArray[np.float64],
+    b: NativeShape,
+    poses_b: npt.NDArray[np.float64],
+    box: tuple[float, float] | None = None,
+) -> npt.NDArray[np.bool_]: ...
+def distance_many(
+    a: NativeShape,
+    poses_a: npt.NDArray[np.float64],
+    b: NativeShape,
+    poses_b: npt.NDArray[np.float64],
+    box: tuple[float, float] | None = None,
+) -> npt.NDArray[np.float64]: ...
+def contacts(
+    a: NativeShape,
+    pose_a: tuple[float, float, float],
+    b: NativeShape,
+    pose_b: tuple[float, float, float],
+    box: tuple[float, float] | None = None,
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.int64],
+]: ...
+def num_threads() -> int: ...

@@ -1,0 +1,64 @@
+"""Overlap, distance and contacts between placed shapes.
+
+Poses are ``(x, y, angle)`` of each body's origin (see :mod:`sesp.shape`); arrays of
+shape (N, 3) are evaluated row by row in parallel in the engine, with the GIL released.
+A ``box`` (L or (Lx, Ly)) makes space periodic with the minimum-image convention.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _convert, _sesp
+from .errors import ParameterError
+from .shape import Shape
+
+
+def overlaps(a: Shape, pose_a, b: Shape, pose_b, box=None):
+    """Whether thick shapes ``a`` at ``pose_a`` and ``b`` at ``pose_b`` intersect.
+
+    Single poses give a bool; (N, 3) arrays (or one pose against N) give a bool array.
+    Two shapes overlap iff their centre lines come closer than the sum of half-widths.
+    """
+    pa, pb, single = _convert.pose_pair(pose_a, pose_b)
+    out = _sesp.overlaps_many(a._native, pa, b._native, pb, _convert.box(box))
+    return bool(out[0]) if single else out
+
+
+def distance(a: Shape, pose_a, b: Shape, pose_b, box=None):
+    """Signed surface distance: centre-line distance minus the half-widths (< 0 overlapping)."""
+    pa, pb, single = _convert.pose_pair(pose_a, pose_b)
+    out = _sesp.distance_many(a._native, pa, b._native, pb, _convert.box(box))
+    return float(out[0]) if single else out
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Every contact between two placed shapes (one row per contact).
+
+    Attributes:
+        points: (k, 2) midpoints of the overlap regions, lab frame, next to a's origin.
+        normals: (k, 2) unit normals from a towards b.
+        depths: (k,) overlap depths (> 0).
+        segments: (k, 2) indices of the touching centre-line segments of a and b.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    depths: np.ndarray
+    segments: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.depths)
+
+
+def contacts(a: Shape, pose_a, b: Shape, pose_b, box=None) -> Contacts:
+    """Every place where ``a`` and ``b`` touch; a concave pair can touch at several."""
+    pa, _ = _convert.poses("pose_a", pose_a)
+    pb, _ = _convert.poses("pose_b", pose_b)
+    if len(pa) != 1 or len(pb) != 1:
+        raise ParameterError("contacts takes one pose (x, y, angle) per shape")
+    out = _sesp.contacts(a._native, tuple(pa[0]), b._native, tuple(pb[0]), _convert.box(box))
+    return Contacts(*out)

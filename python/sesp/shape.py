@@ -1,0 +1,171 @@
+"""Particle shapes: a centre line thickened by a half-width.
+
+A SeSP is the part of the Lamé curve |x/A|^n + |y|^m = 1 at polar angles
+psi/2 <= phi <= 2*pi - psi/2 seen from the curve's centre, thickened to ``thickness``.
+This is the *parametric* form of the paper, x = A sgn(cos t)|cos t|^(2/n),
+y = sgn(sin t)|sin t|^(2/m); the paper's implicit equation swaps m, n and A.
+
+Poses everywhere in sesp are ``(x, y, angle)``: (x, y) is the lab-frame position of the
+body-frame origin (for a SeSP the curve's centre, its "centre of curvature"), ``angle``
+the rotation of the body frame in radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _convert, _sesp
+from .errors import ParameterError
+
+DEFAULT_TOLERANCE: float = _sesp.DEFAULT_TOLERANCE
+"""Default chord tolerance of the adaptive sampling (units of the curve's half-width)."""
+
+
+class Shape:
+    """A thick centre line: the Minkowski sum of a polyline with a disk.
+
+    Build one with :meth:`sesp`, :meth:`disk`, :meth:`rod` or :meth:`polyline`.
+    Properties are exact for the thick polyline (its union area, counted once where
+    the tube overlaps itself); the polyline is within ``tolerance`` of the exact curve.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: _sesp.NativeShape):
+        self._native = native
+
+    @classmethod
+    def sesp(
+        cls,
+        n: float,
+        psi: float | str,
+        thickness: float = 0.1,
+        m: float | None = None,
+        aspect: float = 1.0,
+        tolerance: float | None = None,
+    ) -> Shape:
+        """A superellipse sector particle.
+
+        Args:
+            n: superellipse exponent on x (> 0); n=2 is a circle, large n a square.
+            psi: opening aperture, a polar angle in [0, 2*pi) centred on +x (radians,
+                or a string such as ``"180deg"``); 0 is a closed ring.
+            thickness: full thickness of the particle (> 0), in curve half-widths.
+            m: exponent on y (defaults to n).
+            aspect: A, the curve's half-extent along x (the one along y is 1).
+            tolerance: largest distance of the sampled centre line from the exact
+                curve (default :data:`DEFAULT_TOLERANCE`).
+        """
+        native = _sesp.NativeShape.sesp(
+            _convert.real("n", n),
+            _convert.angle("psi", psi),
+            _convert.real("thickness", thickness),
+            None if m is None else _convert.real("m", m),
+            _convert.real("aspect", aspect),
+            None if tolerance is None else _convert.real("tolerance", tolerance),
+        )
+        return cls(native)
+
+    @classmethod
+    def disk(cls, radius: float) -> Shape:
+        """A disk of ``radius`` centred on the origin."""
+        return cls(_sesp.NativeShape.disk(_convert.real("radius", radius)))
+
+    @classmethod
+    def rod(cls, length: float, thickness: float) -> Shape:
+        """A rod along x centred on the origin; ``length`` is the spine (tip to tip is
+        ``length + thickness``)."""
+        return cls(
+            _sesp.NativeShape.rod(
+                _convert.real("length", length), _convert.real("thickness", thickness)
+            )
+        )
+
+    @classmethod
+    def polyline(cls, vertices, thickness: float, closed: bool = False) -> Shape:
+        """Any polyline ``vertices`` ((k, 2) array, body frame) thickened to ``thickness``."""
+        v = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64))
+        if v.ndim != 2 or v.shape[1] != 2:
+            raise ParameterError(f"vertices has shape {v.shape}; it must be (k, 2)")
+        return cls(_sesp.NativeShape.polyline(v, _convert.real("thickness", thickness), bool(closed)))
+
+    @property
+    def vertices(self) -> np.ndarray:
+        """Centre-line vertices, a (k, 2) float64 array in the body frame."""
+        return self._native.vertices
+
+    @property
+    def thickness(self) -> float:
+        """Full thickness (twice the half-width)."""
+        return self._native.thickness
+
+    @property
+    def closed(self) -> bool:
+        """Whether the centre line is a closed loop."""
+        return self._native.closed
+
+    @property
+    def area(self) -> float:
+        """Exact area of the thick shape (union area)."""
+        return self._native.area
+
+    @property
+    def centroid(self) -> np.ndarray:
+        """Centroid of the thick shape in the body frame, shape (2,)."""
+        return np.array(self._native.centroid)
+
+    @property
+    def inertia(self) -> float:
+        """Polar moment of inertia about the centroid, unit areal density."""
+        return self._native.inertia
+
+    @property
+    def arc_length(self) -> float:
+        """Length of the centre line."""
+        return self._native.arc_length
+
+    @property
+    def bounding_radius(self) -> float:
+        """Largest distance from the body origin to the thick shape (includes the half-width)."""
+        return self._native.bounding_radius
+
+    @property
+    def params(self) -> dict:
+        """The constructor's parameters (``kind`` plus its numbers)."""
+        return dict(self._native.params)
+
+    def outline(self, max_step: float = math.pi / 64) -> list[np.ndarray]:
+        """Boundary rings of the thick shape as (k, 2) arrays: outer boundaries
+        counter-clockwise, holes clockwise; arcs drawn at ``max_step`` radians per chord."""
+        return self._native.outline(_convert.real("max_step", max_step))
+
+    def plot(self, ax=None, pose=(0.0, 0.0, 0.0), **kwargs):
+        """Draws the true outline at ``pose`` on a matplotlib Axes (created if None)."""
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import PathPatch
+        from matplotlib.path import Path
+
+        if ax is None:
+            _, ax = plt.subplots()
+        x, y, a = (float(v) for v in pose)
+        c, s = math.cos(a), math.sin(a)
+        verts, codes = [], []
+        for ring in self.outline():
+            pts = ring @ np.array([[c, s], [-s, c]]) + (x, y)
+            verts.extend(pts)
+            verts.append(pts[0])
+            codes.extend([Path.MOVETO] + [Path.LINETO] * (len(pts) - 1) + [Path.CLOSEPOLY])
+        style = {"facecolor": "tab:blue", "edgecolor": "black", "linewidth": 0.5}
+        style.update(kwargs)
+        ax.add_patch(PathPatch(Path(np.array(verts), codes), **style))
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        return ax
+
+    def __repr__(self) -> str:
+        p = self.params
+        kind = p.pop("kind")
+        args = ", ".join(f"{k}={v:.6g}" for k, v in p.items())
+        return f"Shape.{kind}({args})"
