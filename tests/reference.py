@@ -9,7 +9,7 @@ import numpy as np
 import shapely
 from shapely import affinity
 
-QUAD_SEGS = 64
+QUAD_SEGS = 16
 
 
 def exact_curve(n: float, psi: float, samples: int = 20000) -> tuple[np.ndarray, bool]:
@@ -46,3 +46,18 @@ def placed(geom, pose):
     x, y, a = pose
     g = affinity.rotate(geom, a, origin=(0, 0), use_radians=True)
     return affinity.translate(g, x, y)
+
+
+def placed_many(geom, poses):
+    """``geom`` placed at each of the (N, 3) ``poses``, as a shapely array (vectorised)."""
+    k = shapely.get_num_coordinates(geom)
+    geoms = np.full(len(poses), geom, dtype=object)
+
+    def move(coords):
+        xy = coords.reshape(len(poses), k, 2)
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        x = c * xy[:, :, 0] - s * xy[:, :, 1] + poses[:, 0:1]
+        y = s * xy[:, :, 0] + c * xy[:, :, 1] + poses[:, 1:2]
+        return np.stack([x, y], axis=-1).reshape(-1, 2)
+
+    return shapely.transform(geoms, move)

@@ -1,0 +1,111 @@
+"""The ``sesp`` command line.
+
+``sesp demo`` builds a grid of SeSPs, checks overlaps of random pairs, and writes a
+figure of the shapes with a table of their properties. Later stages (pairwise Monte
+Carlo, dispersions, packings, the whole study) add their own subcommands here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import SespError
+
+DEMO_N = [0.5, 1, 2, 4, 8]
+DEMO_PSI = [0.0, math.pi / 2, math.pi, 3 * math.pi / 2]
+
+
+def _demo(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .overlap import overlaps
+    from .shape import Shape
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(args.seed)
+    fig, axes = plt.subplots(len(DEMO_PSI), len(DEMO_N), figsize=(2 * len(DEMO_N), 2 * len(DEMO_PSI)))
+    rows = []
+    for i, psi in enumerate(DEMO_PSI):
+        for j, n in enumerate(DEMO_N):
+            t0 = time.perf_counter()
+            s = Shape.sesp(n, psi, args.thickness)
+            build = time.perf_counter() - t0
+            reach = 2 * s.bounding_radius
+            poses = np.column_stack([
+                rng.uniform(-reach, reach, args.pairs),
+                rng.uniform(-reach, reach, args.pairs),
+                rng.uniform(0, 2 * math.pi, args.pairs),
+            ])
+            t0 = time.perf_counter()
+            hit = overlaps(s, (0.0, 0.0, 0.0), s, poses)
+            dt = time.perf_counter() - t0
+            # fraction of the sampling square where the pair overlaps: a first excluded area
+            a_ex = hit.mean() * (2 * reach) ** 2
+            rows.append((n, psi, s.area, len(s.vertices), a_ex, dt / args.pairs * 1e9, build * 1e3))
+            ax = axes[i, j]
+            s.plot(ax, facecolor=plt.cm.viridis(psi / (2 * math.pi)), edgecolor="black")
+            ax.plot([0], [0], "k+", ms=6)
+            ax.set_xlim(-1.3, 1.3)
+            ax.set_ylim(-1.3, 1.3)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if i == 0:
+                ax.set_title(f"n = {n:g}")
+            if j == 0:
+                ax.set_ylabel(f"ψ = {psi / math.pi:g}π")
+    fig.suptitle(f"SeSPs, thickness {args.thickness:g} (+ marks the centre of curvature)")
+    fig.tight_layout()
+    fig_path = out / "shapes.png"
+    fig.savefig(fig_path, dpi=110)
+    plt.close(fig)
+    header = f"{'n':>5} {'psi/pi':>7} {'area':>9} {'verts':>6} {'A_ex(MC)':>9} {'ns/test':>8} {'build ms':>9}"
+    lines = [header]
+    for n, psi, area, k, a_ex, ns, ms in rows:
+        lines.append(f"{n:5g} {psi / math.pi:7.2f} {area:9.5f} {k:6d} {a_ex:9.3f} {ns:8.0f} {ms:9.2f}")
+    table = "\n".join(lines)
+    (out / "shapes.txt").write_text(table + "\n")
+    print(table)
+    print(f"wrote {fig_path} and {out / 'shapes.txt'} ({args.pairs} random pairs per shape)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``sesp`` command."""
+    p = argparse.ArgumentParser(prog="sesp", description="Packings and dispersions of SeSPs.")
+    p.add_argument("--version", action="version", version=f"sesp {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    d = sub.add_parser("demo", help="build shapes, test overlaps, write a figure")
+    d.add_argument("--out", default="demo-out", help="output folder (default: demo-out)")
+    d.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
+    d.add_argument("--pairs", type=int, default=200_000, help="random pairs per shape")
+    d.add_argument("--seed", type=int, default=0)
+    d.set_defaults(func=_demo)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``sesp`` command."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SespError as exc:
+        print(f"sesp: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("sesp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

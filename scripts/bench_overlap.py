@@ -1,0 +1,106 @@
+"""Times sesp.overlaps against shapely's prepared ``intersects`` on the same near-contact
+poses, in the same run, and prints the ratios (one core and two threads).
+
+    python scripts/bench_overlap.py [--pairs 20000]
+
+Shapely is given its best case: the fixed particle prepared once, the moving one
+placed with a vectorised coordinate transform (not timed), ``intersects`` vectorised.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+import shapely
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+
+from reference import placed_many  # noqa: E402
+
+import sesp  # noqa: E402
+
+
+def shapely_shape(s: sesp.Shape):
+    """The same thick polyline as sesp's, buffered by shapely."""
+    v = s.vertices
+    line = shapely.LinearRing(v) if s.closed else shapely.LineString(v)
+    return line.buffer(s.thickness / 2, quad_segs=16)
+
+
+def near_contact(s, count, rng):
+    reach = 2 * s.bounding_radius
+    out = []
+    while sum(len(o) for o in out) < count:
+        m = 20 * count
+        p = np.column_stack([rng.uniform(-reach, reach, m), rng.uniform(-reach, reach, m),
+                             rng.uniform(0, 2 * math.pi, m)])
+        d = sesp.distance(s, (0, 0, 0), s, p)
+        out.append(p[np.abs(d) < 0.05])
+    return np.concatenate(out)[:count]
+
+
+def best_of(fn, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def run_threads(threads: int, pairs: int) -> None:
+    """Child process: time sesp only, with RAYON_NUM_THREADS set by the parent."""
+    rng = np.random.default_rng(0)
+    for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
+        s = sesp.Shape.sesp(n, psi, 0.1)
+        poses = near_contact(s, pairs, rng)
+        t = best_of(lambda s=s, poses=poses: sesp.overlaps(s, (0, 0, 0), s, poses))
+        print(f"{n} {psi} {t / pairs}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--pairs", type=int, default=20000)
+    ap.add_argument("--child", type=int, default=0, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        run_threads(args.child, args.pairs)
+        return
+    per = {}
+    for threads in (1, 2):
+        env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+        out = subprocess.run([sys.executable, __file__, "--child", str(threads), "--pairs",
+                              str(args.pairs)], env=env, check=True, capture_output=True,
+                             text=True).stdout
+        for line in out.split("\n"):
+            if line.strip():
+                n, psi, t = line.split()
+                per[(float(n), float(psi), threads)] = float(t)
+    rng = np.random.default_rng(0)
+    print(f"# overlap benchmark, {platform.processor() or platform.machine()}, "
+          f"sesp {sesp.__version__}, shapely {shapely.__version__}, {args.pairs} near-contact pairs")
+    print("| n | psi | sesp 1 thread (us/test) | sesp 2 threads | speed-up 1->2 | "
+          "shapely prepared (us/test) | sesp/shapely (1 thread) |")
+    print("|---|---|---|---|---|---|---|")
+    for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
+        s = sesp.Shape.sesp(n, psi, 0.1)
+        poses = near_contact(s, args.pairs, rng)
+        ga = shapely_shape(s)
+        shapely.prepare(ga)
+        gb = placed_many(shapely_shape(s), poses)
+        t_sh = best_of(lambda ga=ga, gb=gb: shapely.intersects(ga, gb), repeat=3) / args.pairs
+        t1, t2 = per[(float(n), float(psi), 1)], per[(float(n), float(psi), 2)]
+        print(f"| {n:g} | {psi / math.pi:g}π | {t1 * 1e6:.3f} | {t2 * 1e6:.3f} | {t1 / t2:.2f}x | "
+              f"{t_sh * 1e6:.2f} | {t_sh / t1:.0f}x |")
+
+
+if __name__ == "__main__":
+    main()
