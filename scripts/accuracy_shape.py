@@ -18,9 +18,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
-from reference import thick  # noqa: E402
-
 import sesp  # noqa: E402
+from reference import thick  # noqa: E402
 
 TOLS = [1e-2, 1e-3, 1e-4, 3e-5, 1e-5, 3e-6]
 GRID = [(n, psi, t) for n in (0.5, 1, 2, 4, 8, 20)

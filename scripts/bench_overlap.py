@@ -23,9 +23,8 @@ import shapely
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 
-from reference import placed_many  # noqa: E402
-
 import sesp  # noqa: E402
+from reference import placed_many  # noqa: E402
 
 
 def shapely_shape(s: sesp.Shape):

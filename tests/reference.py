@@ -36,10 +36,10 @@ def exact_curve(n: float, psi: float, samples: int = 20000) -> tuple[np.ndarray,
     return pts[order], psi == 0.0
 
 
-def thick(n: float, psi: float, t: float, samples: int = 20000):
+def thick(n: float, psi: float, t: float, samples: int = 20000, quad_segs: int = QUAD_SEGS):
     pts, closed = exact_curve(n, psi, samples)
     line = shapely.LinearRing(pts[:-1]) if closed else shapely.LineString(pts)
-    return line.buffer(t / 2, quad_segs=QUAD_SEGS)
+    return line.buffer(t / 2, quad_segs=quad_segs)
 
 
 def placed(geom, pose):

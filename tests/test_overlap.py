@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 import shapely
-from reference import QUAD_SEGS, placed_many, thick
 
 import sesp
+from reference import QUAD_SEGS, placed_many, thick
 
 SHAPES = [(0.5, 0.0, 0.1), (1, math.pi / 2, 0.05), (2, math.pi, 0.1), (4, 3 * math.pi / 2, 0.3),
           (8, math.pi, 0.1), (20, 1.9 * math.pi, 0.05), (2, 0.0, 0.3)]

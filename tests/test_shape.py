@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from reference import thick
 
 import sesp
+from reference import thick
 
 TAU = 2 * math.pi
 
@@ -71,7 +71,7 @@ T_GRID = [0.05, 0.1, 0.3]
 def test_area_matches_shapely_at_default_tolerance(n, psi):
     for t in T_GRID:
         s = sesp.Shape.sesp(n, psi, t)
-        ref = thick(n, psi, t).area
+        ref = thick(n, psi, t, quad_segs=64).area
         assert s.area == pytest.approx(ref, rel=1e-4), (n, psi, t)
 
 

@@ -16,7 +16,11 @@ fn near_contact(a: &Shape, count: usize, seed: u64) -> Vec<Pose> {
     let origin = Pose::default();
     let mut out = Vec::with_capacity(count);
     while out.len() < count {
-        let p = Pose::new(rng.random_range(-reach..reach), rng.random_range(-reach..reach), rng.random_range(0.0..2.0 * PI));
+        let p = Pose::new(
+            rng.random_range(-reach..reach),
+            rng.random_range(-reach..reach),
+            rng.random_range(0.0..2.0 * PI),
+        );
         if distance(a, &origin, a, &p, None).unwrap().abs() < 0.05 {
             out.push(p);
         }
@@ -32,9 +36,18 @@ fn bench_overlap(c: &mut Criterion) {
             let poses = near_contact(&s, 1024, 1);
             let origin = Pose::default();
             g.throughput(Throughput::Elements(poses.len() as u64));
-            g.bench_with_input(BenchmarkId::new(format!("n={n}"), format!("psi={label}")), &poses, |b, poses| {
-                b.iter(|| poses.iter().filter(|p| overlaps(&s, &origin, &s, black_box(p), None).unwrap()).count())
-            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("n={n}"), format!("psi={label}")),
+                &poses,
+                |b, poses| {
+                    b.iter(|| {
+                        poses
+                            .iter()
+                            .filter(|p| overlaps(&s, &origin, &s, black_box(p), None).unwrap())
+                            .count()
+                    })
+                },
+            );
         }
     }
     g.finish();

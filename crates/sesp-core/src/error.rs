@@ -37,8 +37,16 @@ pub type Result<T> = std::result::Result<T, SespError>;
 
 impl SespError {
     /// Builds an [`SespError::InvalidParameter`].
-    pub fn invalid(name: &'static str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        SespError::InvalidParameter { name, value: value.to_string(), allowed: allowed.into() }
+    pub fn invalid(
+        name: &'static str,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        SespError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 
@@ -47,6 +55,10 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(SespError::invalid(name, value, format!("{name} must be finite and > 0")))
+        Err(SespError::invalid(
+            name,
+            value,
+            format!("{name} must be finite and > 0"),
+        ))
     }
 }

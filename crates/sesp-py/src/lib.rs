@@ -18,7 +18,10 @@ static ERRORS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
 fn raise(py: Python<'_>, name: &str, msg: String) -> PyErr {
     let module = ERRORS.get_or_try_init(py, || py.import("sesp.errors").map(|m| m.unbind()));
     match module.and_then(|m| m.bind(py).getattr(name)) {
-        Ok(cls) => PyErr::from_value(cls.call1((msg,)).unwrap_or_else(|e| e.into_value(py).into_bound(py).into_any())),
+        Ok(cls) => PyErr::from_value(
+            cls.call1((msg,))
+                .unwrap_or_else(|e| e.into_value(py).into_bound(py).into_any()),
+        ),
         Err(e) => e,
     }
 }
@@ -32,7 +35,10 @@ fn to_py(py: Python<'_>, e: SespError) -> PyErr {
 }
 
 /// Runs `f` without the GIL and with panics turned into `sesp.errors.InternalError`.
-fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, SespError> + Send) -> PyResult<T> {
+fn guarded<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> Result<T, SespError> + Send,
+) -> PyResult<T> {
     match py.detach(|| catch_unwind(AssertUnwindSafe(f))) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(py, e)),
@@ -42,27 +48,49 @@ fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, SespError> + S
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(raise(py, "InternalError", format!("sesp-core failed unexpectedly (please report): {msg}")))
+            Err(raise(
+                py,
+                "InternalError",
+                format!("sesp-core failed unexpectedly (please report): {msg}"),
+            ))
         }
     }
 }
 
-fn param(py: Python<'_>, name: &'static str, value: impl std::fmt::Display, allowed: &str) -> PyErr {
+fn param(
+    py: Python<'_>,
+    name: &'static str,
+    value: impl std::fmt::Display,
+    allowed: &str,
+) -> PyErr {
     to_py(py, SespError::invalid(name, value, allowed))
 }
 
 /// Reads an (N, 3) float64 array of poses.
-fn poses(py: Python<'_>, name: &'static str, arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
+fn poses(
+    py: Python<'_>,
+    name: &'static str,
+    arr: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<Pose>> {
     let shape = arr.shape();
     if shape[1] != 3 {
-        return Err(param(py, name, format!("array of shape {shape:?}"), "an (N, 3) array of (x, y, angle)"));
+        return Err(param(
+            py,
+            name,
+            format!("array of shape {shape:?}"),
+            "an (N, 3) array of (x, y, angle)",
+        ));
     }
     let v = arr.as_array();
-    Ok(v.rows().into_iter().map(|r| Pose::new(r[0], r[1], r[2])).collect())
+    Ok(v.rows()
+        .into_iter()
+        .map(|r| Pose::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 fn pbox(py: Python<'_>, b: Option<(f64, f64)>) -> PyResult<Option<PeriodicBox>> {
-    b.map(|(lx, ly)| PeriodicBox::new(lx, ly).map_err(|e| to_py(py, e))).transpose()
+    b.map(|(lx, ly)| PeriodicBox::new(lx, ly).map_err(|e| to_py(py, e)))
+        .transpose()
 }
 
 /// A particle shape (native). The Python class `sesp.Shape` wraps it.
@@ -75,28 +103,57 @@ struct PyShape {
 impl PyShape {
     #[staticmethod]
     #[pyo3(signature = (n, psi, thickness, m=None, aspect=1.0, tolerance=None))]
-    fn sesp(py: Python<'_>, n: f64, psi: f64, thickness: f64, m: Option<f64>, aspect: f64, tolerance: Option<f64>) -> PyResult<Self> {
+    fn sesp(
+        py: Python<'_>,
+        n: f64,
+        psi: f64,
+        thickness: f64,
+        m: Option<f64>,
+        aspect: f64,
+        tolerance: Option<f64>,
+    ) -> PyResult<Self> {
         let s = guarded(py, || Shape::sesp(n, psi, thickness, m, aspect, tolerance))?;
         Ok(PyShape { inner: Arc::new(s) })
     }
 
     #[staticmethod]
     fn disk(py: Python<'_>, radius: f64) -> PyResult<Self> {
-        Ok(PyShape { inner: Arc::new(guarded(py, || Shape::disk(radius))?) })
+        Ok(PyShape {
+            inner: Arc::new(guarded(py, || Shape::disk(radius))?),
+        })
     }
 
     #[staticmethod]
     fn rod(py: Python<'_>, length: f64, thickness: f64) -> PyResult<Self> {
-        Ok(PyShape { inner: Arc::new(guarded(py, || Shape::rod(length, thickness))?) })
+        Ok(PyShape {
+            inner: Arc::new(guarded(py, || Shape::rod(length, thickness))?),
+        })
     }
 
     #[staticmethod]
-    fn polyline(py: Python<'_>, vertices: PyReadonlyArray2<'_, f64>, thickness: f64, closed: bool) -> PyResult<Self> {
+    fn polyline(
+        py: Python<'_>,
+        vertices: PyReadonlyArray2<'_, f64>,
+        thickness: f64,
+        closed: bool,
+    ) -> PyResult<Self> {
         if vertices.shape()[1] != 2 {
-            return Err(param(py, "vertices", format!("array of shape {:?}", vertices.shape()), "a (k, 2) array"));
+            return Err(param(
+                py,
+                "vertices",
+                format!("array of shape {:?}", vertices.shape()),
+                "a (k, 2) array",
+            ));
         }
-        let v: Vec<[f64; 2]> = vertices.as_array().rows().into_iter().map(|r| [r[0], r[1]]).collect();
-        Ok(PyShape { inner: Arc::new(guarded(py, || Shape::polyline(&v, thickness, closed))?) })
+        let v: Vec<[f64; 2]> = vertices
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| [r[0], r[1]])
+            .collect();
+        Ok(PyShape {
+            inner: Arc::new(guarded(py, || Shape::polyline(&v, thickness, closed))?),
+        })
     }
 
     #[getter]
@@ -138,7 +195,13 @@ impl PyShape {
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         match self.inner.kind() {
-            ShapeKind::Sesp { n, m, psi, aspect, tolerance } => {
+            ShapeKind::Sesp {
+                n,
+                m,
+                psi,
+                aspect,
+                tolerance,
+            } => {
                 d.set_item("kind", "sesp")?;
                 d.set_item("n", n)?;
                 d.set_item("m", m)?;
@@ -156,13 +219,25 @@ impl PyShape {
         d.set_item("thickness", self.inner.thickness())?;
         Ok(d)
     }
-    fn outline<'py>(&self, py: Python<'py>, max_step: f64) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+    fn outline<'py>(
+        &self,
+        py: Python<'py>,
+        max_step: f64,
+    ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
         if !(max_step.is_finite() && max_step > 0.0) {
-            return Err(param(py, "max_step", max_step, "max_step must be finite and > 0 (radians)"));
+            return Err(param(
+                py,
+                "max_step",
+                max_step,
+                "max_step must be finite and > 0 (radians)",
+            ));
         }
         let s = self.inner.clone();
         let rings = guarded(py, move || Ok(s.outline(max_step)))?;
-        Ok(rings.into_iter().map(|r| Array2::from_shape_fn((r.len(), 2), |(i, j)| r[i][j]).into_pyarray(py)).collect())
+        Ok(rings
+            .into_iter()
+            .map(|r| Array2::from_shape_fn((r.len(), 2), |(i, j)| r[i][j]).into_pyarray(py))
+            .collect())
     }
 }
 
@@ -181,7 +256,9 @@ fn overlaps_many<'py>(
     let pb = poses(py, "poses_b", &poses_b)?;
     let bx = pbox(py, r#box)?;
     let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let out = guarded(py, move || geometry::overlaps_many(&sa, &pa, &sb, &pb, bx.as_ref()))?;
+    let out = guarded(py, move || {
+        geometry::overlaps_many(&sa, &pa, &sb, &pb, bx.as_ref())
+    })?;
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
 
@@ -199,13 +276,21 @@ fn distance_many<'py>(
     let pa = poses(py, "poses_a", &poses_a)?;
     let pb = poses(py, "poses_b", &poses_b)?;
     if pa.len() != pb.len() {
-        return Err(param(py, "poses_b", format!("{} rows", pb.len()), &format!("as many rows as poses_a ({})", pa.len())));
+        return Err(param(
+            py,
+            "poses_b",
+            format!("{} rows", pb.len()),
+            &format!("as many rows as poses_a ({})", pa.len()),
+        ));
     }
     let bx = pbox(py, r#box)?;
     let (sa, sb) = (a.inner.clone(), b.inner.clone());
     let out = guarded(py, move || {
         use rayon::prelude::*;
-        pa.par_iter().zip(pb.par_iter()).map(|(p, q)| geometry::distance(&sa, p, &sb, q, bx.as_ref())).collect::<Result<Vec<f64>, _>>()
+        pa.par_iter()
+            .zip(pb.par_iter())
+            .map(|(p, q)| geometry::distance(&sa, p, &sb, q, bx.as_ref()))
+            .collect::<Result<Vec<f64>, _>>()
     })?;
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
@@ -222,17 +307,38 @@ fn contacts<'py>(
     b: &PyShape,
     pose_b: (f64, f64, f64),
     r#box: Option<(f64, f64)>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<i64>>)> {
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<i64>>,
+)> {
     let bx = pbox(py, r#box)?;
-    let (pa, pb) = (Pose::new(pose_a.0, pose_a.1, pose_a.2), Pose::new(pose_b.0, pose_b.1, pose_b.2));
+    let (pa, pb) = (
+        Pose::new(pose_a.0, pose_a.1, pose_a.2),
+        Pose::new(pose_b.0, pose_b.1, pose_b.2),
+    );
     let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let cs = guarded(py, move || geometry::contacts(&sa, &pa, &sb, &pb, bx.as_ref()))?;
+    let cs = guarded(py, move || {
+        geometry::contacts(&sa, &pa, &sb, &pb, bx.as_ref())
+    })?;
     let k = cs.len();
     let pts = Array2::from_shape_fn((k, 2), |(i, j)| cs[i].point[j]);
     let nrm = Array2::from_shape_fn((k, 2), |(i, j)| cs[i].normal[j]);
     let dep = Array1::from_iter(cs.iter().map(|c| c.depth));
-    let seg = Array2::from_shape_fn((k, 2), |(i, j)| if j == 0 { cs[i].segment_a as i64 } else { cs[i].segment_b as i64 });
-    Ok((pts.into_pyarray(py), nrm.into_pyarray(py), dep.into_pyarray(py), seg.into_pyarray(py)))
+    let seg = Array2::from_shape_fn((k, 2), |(i, j)| {
+        if j == 0 {
+            cs[i].segment_a as i64
+        } else {
+            cs[i].segment_b as i64
+        }
+    });
+    Ok((
+        pts.into_pyarray(py),
+        nrm.into_pyarray(py),
+        dep.into_pyarray(py),
+        seg.into_pyarray(py),
+    ))
 }
 
 /// Number of threads in the global rayon pool.

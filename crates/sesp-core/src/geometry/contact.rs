@@ -27,12 +27,23 @@ pub struct Contact {
     pub segment_b: usize,
 }
 
+/// (depth, point, normal) of one segment pair, in a's frame.
+type Hit = (f64, [f64; 2], [f64; 2]);
+
 /// Every contact between the two thick shapes (empty when they do not overlap).
-pub fn contacts(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> Result<Vec<Contact>> {
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else { return Ok(Vec::new()) };
+pub fn contacts(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> Result<Vec<Contact>> {
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else {
+        return Ok(Vec::new());
+    };
     let m = f.margin;
     // (i, j) -> (depth, point, normal) in a's frame
-    let mut hits: HashMap<(u32, u32), (f64, [f64; 2], [f64; 2])> = HashMap::new();
+    let mut hits: HashMap<(u32, u32), Hit> = HashMap::new();
     for (i, j) in near_leaf_pairs(a, b, &f.iso, m) {
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
@@ -48,7 +59,10 @@ pub fn contacts(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&Period
             (n, m + extra)
         };
         let ra = a.radius();
-        let p = [qa[0] + normal[0] * (ra - 0.5 * depth), qa[1] + normal[1] * (ra - 0.5 * depth)];
+        let p = [
+            qa[0] + normal[0] * (ra - 0.5 * depth),
+            qa[1] + normal[1] * (ra - 0.5 * depth),
+        ];
         hits.insert((i, j), (depth, p, normal));
     }
     // Group hits that are neighbours along both centre lines (union-find).
@@ -80,7 +94,12 @@ pub fn contacts(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&Period
     for (n, &(i, j)) in keys.iter().enumerate() {
         for di in -1..=1 {
             for dj in -1..=1 {
-                let (Some(i2), Some(j2)) = (step(i, di, na, a.is_closed()), step(j, dj, nb, b.is_closed())) else { continue };
+                let (Some(i2), Some(j2)) = (
+                    step(i, di, na, a.is_closed()),
+                    step(j, dj, nb, b.is_closed()),
+                ) else {
+                    continue;
+                };
                 if let Some(&n2) = index.get(&(i2, j2)) {
                     let (r1, r2) = (root(&mut parent, n), root(&mut parent, n2));
                     if r1 != r2 {
@@ -122,7 +141,13 @@ pub fn contacts(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&Period
 /// For crossing centre-line segments: the shortest translation of b's segment that
 /// un-crosses it from a's (along a normal of either segment), as (unit direction from a
 /// to b, length).
-fn uncross(a: &Shape, b: &Shape, iso: &parry2d_f64::math::Isometry<f64>, seg_a: [f64; 4], j: u32) -> ([f64; 2], f64) {
+fn uncross(
+    a: &Shape,
+    b: &Shape,
+    iso: &parry2d_f64::math::Isometry<f64>,
+    seg_a: [f64; 4],
+    j: u32,
+) -> ([f64; 2], f64) {
     let _ = a;
     let [b0, b1] = b.segments()[j as usize];
     let p0 = iso * parry2d_f64::math::Point::new(b0[0], b0[1]);

@@ -22,7 +22,14 @@ pub(crate) struct PairFrame {
 
 /// Validates the inputs and returns b's frame in a's frame, or `None` when the
 /// bounding circles are apart by at least `extra`.
-pub(crate) fn pair_frame(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>, extra: f64) -> Result<Option<PairFrame>> {
+pub(crate) fn pair_frame(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    extra: f64,
+) -> Result<Option<PairFrame>> {
     pa.check("pose_a")?;
     pb.check("pose_b")?;
     if let Some(bx) = pbox {
@@ -33,13 +40,22 @@ pub(crate) fn pair_frame(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Optio
     if rel.x * rel.x + rel.y * rel.y >= reach * reach {
         return Ok(None);
     }
-    Ok(Some(PairFrame { iso: Isometry::new([rel.x, rel.y].into(), rel.angle), margin: a.radius() + b.radius() }))
+    Ok(Some(PairFrame {
+        iso: Isometry::new([rel.x, rel.y].into(), rel.angle),
+        margin: a.radius() + b.radius(),
+    }))
 }
 
 /// Closest points of segment `i` of a and segment `j` of b (b's points mapped into a's
 /// frame), with their parameters along each segment.
 #[inline]
-pub(crate) fn segment_pair(a: &Shape, b: &Shape, iso: &Isometry<f64>, i: u32, j: u32) -> ([f64; 2], [f64; 2], [f64; 4]) {
+pub(crate) fn segment_pair(
+    a: &Shape,
+    b: &Shape,
+    iso: &Isometry<f64>,
+    i: u32,
+    j: u32,
+) -> ([f64; 2], [f64; 2], [f64; 4]) {
     let [a0, a1] = a.segments()[i as usize];
     let [b0, b1] = b.segments()[j as usize];
     let pa0 = Point::new(a0[0], a0[1]);
@@ -51,18 +67,39 @@ pub(crate) fn segment_pair(a: &Shape, b: &Shape, iso: &Isometry<f64>, i: u32, j:
     let [ub0, ub1] = lb.barycentric_coordinates();
     let qa = pa0 * ua0 + pa1.coords * ua1;
     let qb = pb0 * ub0 + pb1.coords * ub1;
-    ([qa.x, qa.y], [qb.x, qb.y], [pa0.x, pa0.y, pa1.x - pa0.x, pa1.y - pa0.y])
+    (
+        [qa.x, qa.y],
+        [qb.x, qb.y],
+        [pa0.x, pa0.y, pa1.x - pa0.x, pa1.y - pa0.y],
+    )
 }
 
 /// Leaf pairs of the two BVHs whose boxes come within `margin` of each other.
-pub(crate) fn near_leaf_pairs<'s>(a: &'s Shape, b: &'s Shape, iso: &'s Isometry<f64>, margin: f64) -> impl Iterator<Item = (u32, u32)> + 's {
-    a.bvh().leaf_pairs(b.bvh(), move |na, nb| na.aabb().loosened(margin).intersects(&nb.aabb().transform_by(iso)))
+pub(crate) fn near_leaf_pairs<'s>(
+    a: &'s Shape,
+    b: &'s Shape,
+    iso: &'s Isometry<f64>,
+    margin: f64,
+) -> impl Iterator<Item = (u32, u32)> + 's {
+    a.bvh().leaf_pairs(b.bvh(), move |na, nb| {
+        na.aabb()
+            .loosened(margin)
+            .intersects(&nb.aabb().transform_by(iso))
+    })
 }
 
 /// True iff the two thick shapes intersect (centre-line distance < sum of half-widths).
 /// With a box, b is taken at its minimum image; a box too small for the pair is an error.
-pub fn overlaps(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> Result<bool> {
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else { return Ok(false) };
+pub fn overlaps(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> Result<bool> {
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else {
+        return Ok(false);
+    };
     Ok(overlaps_in_frame(a, b, &f))
 }
 
@@ -77,7 +114,13 @@ pub(crate) fn overlaps_in_frame(a: &Shape, b: &Shape, f: &PairFrame) -> bool {
 
 /// Signed surface distance: centre-line distance minus the sum of half-widths
 /// (negative when the shapes overlap; −(sum of half-widths) when centre lines cross).
-pub fn distance(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> Result<f64> {
+pub fn distance(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> Result<f64> {
     pa.check("pose_a")?;
     pb.check("pose_b")?;
     if let Some(bx) = pbox {
@@ -86,7 +129,9 @@ pub fn distance(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&Period
     let rel = relative(pa, pb, pbox);
     let iso = Isometry::new([rel.x, rel.y].into(), rel.angle);
     let best = Cell::new(f64::INFINITY);
-    let pairs = a.bvh().leaf_pairs(b.bvh(), |na, nb| aabb_distance(&na.aabb(), &nb.aabb().transform_by(&iso)) < best.get());
+    let pairs = a.bvh().leaf_pairs(b.bvh(), |na, nb| {
+        aabb_distance(&na.aabb(), &nb.aabb().transform_by(&iso)) < best.get()
+    });
     for (i, j) in pairs {
         let (qa, qb, _) = segment_pair(a, b, &iso, i, j);
         let d = (qb[0] - qa[0]).hypot(qb[1] - qa[1]);
@@ -105,7 +150,13 @@ fn aabb_distance(p: &Aabb, q: &Aabb) -> f64 {
 
 /// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]`, in parallel.
 /// Every pose is checked first, so a bad pose is reported before any work is done.
-pub fn overlaps_many(a: &Shape, poses_a: &[Pose], b: &Shape, poses_b: &[Pose], pbox: Option<&PeriodicBox>) -> Result<Vec<bool>> {
+pub fn overlaps_many(
+    a: &Shape,
+    poses_a: &[Pose],
+    b: &Shape,
+    poses_b: &[Pose],
+    pbox: Option<&PeriodicBox>,
+) -> Result<Vec<bool>> {
     if poses_a.len() != poses_b.len() {
         return Err(crate::SespError::invalid(
             "poses_b",

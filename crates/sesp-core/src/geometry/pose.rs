@@ -26,7 +26,11 @@ impl Pose {
         if self.x.is_finite() && self.y.is_finite() && self.angle.is_finite() {
             Ok(())
         } else {
-            Err(SespError::invalid(name, format!("({}, {}, {})", self.x, self.y, self.angle), "finite (x, y, angle)"))
+            Err(SespError::invalid(
+                name,
+                format!("({}, {}, {})", self.x, self.y, self.angle),
+                "finite (x, y, angle)",
+            ))
         }
     }
 }
@@ -45,7 +49,11 @@ impl PeriodicBox {
     pub fn new(lx: f64, ly: f64) -> Result<Self> {
         for (name, v) in [("box[0]", lx), ("box[1]", ly)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(SespError::invalid(name, v, "box sides must be finite and > 0"));
+                return Err(SespError::invalid(
+                    name,
+                    v,
+                    "box sides must be finite and > 0",
+                ));
             }
         }
         Ok(PeriodicBox { lx, ly })
@@ -54,7 +62,10 @@ impl PeriodicBox {
     /// The minimum image of a displacement.
     #[inline]
     pub fn wrap(&self, d: [f64; 2]) -> [f64; 2] {
-        [d[0] - self.lx * (d[0] / self.lx).round(), d[1] - self.ly * (d[1] / self.ly).round()]
+        [
+            d[0] - self.lx * (d[0] / self.lx).round(),
+            d[1] - self.ly * (d[1] / self.ly).round(),
+        ]
     }
 
     /// Errors unless only one periodic image of `b` can reach `a`: each side must be at
@@ -62,7 +73,11 @@ impl PeriodicBox {
     pub fn check_pair(&self, a: &Shape, b: &Shape) -> Result<()> {
         let needed = 2.0 * (a.bounding_radius() + b.bounding_radius());
         if self.lx < needed || self.ly < needed {
-            Err(SespError::BoxTooSmall { lx: self.lx, ly: self.ly, needed })
+            Err(SespError::BoxTooSmall {
+                lx: self.lx,
+                ly: self.ly,
+                needed,
+            })
         } else {
             Ok(())
         }
@@ -78,5 +93,9 @@ pub fn relative(pa: &Pose, pb: &Pose, pbox: Option<&PeriodicBox>) -> Pose {
         d = bx.wrap(d);
     }
     let (s, c) = pa.angle.sin_cos();
-    Pose { x: c * d[0] + s * d[1], y: -s * d[0] + c * d[1], angle: pb.angle - pa.angle }
+    Pose {
+        x: c * d[0] + s * d[1],
+        y: -s * d[0] + c * d[1],
+        angle: pb.angle - pa.angle,
+    }
 }

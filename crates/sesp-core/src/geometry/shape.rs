@@ -62,7 +62,14 @@ pub struct Shape {
 impl Shape {
     /// A SeSP: the part of |x/A|^n + |y|^m = 1 at polar angles ψ/2 ≤ φ ≤ 2π − ψ/2,
     /// thickened to `thickness`, sampled to chord `tolerance`.
-    pub fn sesp(n: f64, psi: f64, thickness: f64, m: Option<f64>, aspect: f64, tolerance: Option<f64>) -> Result<Self> {
+    pub fn sesp(
+        n: f64,
+        psi: f64,
+        thickness: f64,
+        m: Option<f64>,
+        aspect: f64,
+        tolerance: Option<f64>,
+    ) -> Result<Self> {
         let n = positive("n", n)?;
         let m = positive("m", m.unwrap_or(n))?;
         let aspect = positive("aspect", aspect)?;
@@ -72,17 +79,37 @@ impl Shape {
         let thickness = positive("thickness", thickness)?;
         let tolerance = positive("tolerance", tolerance.unwrap_or(DEFAULT_TOLERANCE))?;
         if tolerance < 1e-9 {
-            return Err(SespError::invalid("tolerance", tolerance, "1e-9 <= tolerance (finer sampling exhausts double precision)"));
+            return Err(SespError::invalid(
+                "tolerance",
+                tolerance,
+                "1e-9 <= tolerance (finer sampling exhausts double precision)",
+            ));
         }
         let curve = Superellipse { n, m, aspect };
         let (vertices, closed) = sesp_centre_line(&curve, psi, tolerance);
-        Ok(Self::build(ShapeKind::Sesp { n, m, psi, aspect, tolerance }, vertices, closed, 0.5 * thickness))
+        Ok(Self::build(
+            ShapeKind::Sesp {
+                n,
+                m,
+                psi,
+                aspect,
+                tolerance,
+            },
+            vertices,
+            closed,
+            0.5 * thickness,
+        ))
     }
 
     /// A disk of the given radius centred on the origin.
     pub fn disk(radius: f64) -> Result<Self> {
         let radius = positive("radius", radius)?;
-        Ok(Self::build(ShapeKind::Disk, vec![[0.0, 0.0]], false, radius))
+        Ok(Self::build(
+            ShapeKind::Disk,
+            vec![[0.0, 0.0]],
+            false,
+            radius,
+        ))
     }
 
     /// A rod (spherocylinder) along x, centred on the origin, with spine `length`.
@@ -90,7 +117,12 @@ impl Shape {
         let length = positive("length", length)?;
         let thickness = positive("thickness", thickness)?;
         let h = 0.5 * length;
-        Ok(Self::build(ShapeKind::Rod { length }, vec![[-h, 0.0], [h, 0.0]], false, 0.5 * thickness))
+        Ok(Self::build(
+            ShapeKind::Rod { length },
+            vec![[-h, 0.0], [h, 0.0]],
+            false,
+            0.5 * thickness,
+        ))
     }
 
     /// A user polyline thickened to `thickness`; `closed` joins the last vertex to the first.
@@ -99,8 +131,15 @@ impl Shape {
         if vertices.is_empty() {
             return Err(SespError::invalid("vertices", "[]", "at least one vertex"));
         }
-        if let Some(bad) = vertices.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
-            return Err(SespError::invalid("vertices", format!("{bad:?}"), "finite coordinates"));
+        if let Some(bad) = vertices
+            .iter()
+            .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(SespError::invalid(
+                "vertices",
+                format!("{bad:?}"),
+                "finite coordinates",
+            ));
         }
         let mut v: Vec<[f64; 2]> = Vec::with_capacity(vertices.len());
         for &p in vertices {
@@ -121,7 +160,9 @@ impl Shape {
             vec![[vertices[0], vertices[0]]]
         } else {
             let ns = if closed { k } else { k - 1 };
-            (0..ns).map(|i| [vertices[i], vertices[(i + 1) % k]]).collect()
+            (0..ns)
+                .map(|i| [vertices[i], vertices[(i + 1) % k]])
+                .collect()
         };
         segments.shrink_to_fit();
         let aabbs: Vec<Aabb> = segments
@@ -135,9 +176,26 @@ impl Shape {
             .collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
         let mass = moments(&union_boundary(&vertices, closed, radius));
-        let arc_length = segments.iter().map(|[a, b]| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()).sum();
-        let bounding_radius = vertices.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max) + radius;
-        Shape { kind, vertices, closed, radius, segments, bvh, mass, arc_length, bounding_radius }
+        let arc_length = segments
+            .iter()
+            .map(|[a, b]| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
+            .sum();
+        let bounding_radius = vertices
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max)
+            + radius;
+        Shape {
+            kind,
+            vertices,
+            closed,
+            radius,
+            segments,
+            bvh,
+            mass,
+            arc_length,
+            bounding_radius,
+        }
     }
 
     /// What the shape was built from.
@@ -192,7 +250,10 @@ impl Shape {
     /// Boundary rings of the thick shape (outer counter-clockwise, holes clockwise), with
     /// arcs drawn at most `max_step` radians per chord.
     pub fn outline(&self, max_step: f64) -> Vec<Vec<[f64; 2]>> {
-        rings(&union_boundary(&self.vertices, self.closed, self.radius), max_step)
+        rings(
+            &union_boundary(&self.vertices, self.closed, self.radius),
+            max_step,
+        )
     }
 }
 
@@ -205,7 +266,11 @@ mod tests {
     fn ring_area_is_two_pi_t() {
         for t in [0.05, 0.1, 0.3] {
             let s = Shape::sesp(2.0, 0.0, t, None, 1.0, Some(1e-6)).unwrap();
-            assert!(((s.area() - TAU * t) / (TAU * t)).abs() < 1e-6, "t={t} area={}", s.area());
+            assert!(
+                ((s.area() - TAU * t) / (TAU * t)).abs() < 1e-6,
+                "t={t} area={}",
+                s.area()
+            );
             assert!(s.centroid()[0].abs() < 1e-12 && s.centroid()[1].abs() < 1e-12);
         }
     }
@@ -215,7 +280,11 @@ mod tests {
         let (t, psi) = (0.1, PI / 2.0);
         let s = Shape::sesp(2.0, psi, t, None, 1.0, Some(1e-6)).unwrap();
         let exact = t * (TAU - psi) + PI * (t / 2.0).powi(2);
-        assert!(((s.area() - exact) / exact).abs() < 1e-6, "{} vs {exact}", s.area());
+        assert!(
+            ((s.area() - exact) / exact).abs() < 1e-6,
+            "{} vs {exact}",
+            s.area()
+        );
         assert!(s.centroid()[1].abs() < 1e-12);
         assert!(s.centroid()[0] < 0.0);
     }

@@ -139,7 +139,17 @@ impl Superellipse {
         out
     }
 
-    fn refine(&self, a: f64, pa: [f64; 2], b: f64, pb: [f64; 2], tol: f64, depth: u32, out: &mut Vec<[f64; 2]>) {
+    #[allow(clippy::too_many_arguments)] // a recursion carrying its interval and output
+    fn refine(
+        &self,
+        a: f64,
+        pa: [f64; 2],
+        b: f64,
+        pb: [f64; 2],
+        tol: f64,
+        depth: u32,
+        out: &mut Vec<[f64; 2]>,
+    ) {
         const PROBES: [f64; 3] = [0.25, 0.5, 0.75];
         let mid = 0.5 * (a + b);
         let pm = self.point_q1(mid);
@@ -164,7 +174,11 @@ pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let w = [p[0] - a[0], p[1] - a[1]];
     let dd = d[0] * d[0] + d[1] * d[1];
-    let s = if dd > 0.0 { ((w[0] * d[0] + w[1] * d[1]) / dd).clamp(0.0, 1.0) } else { 0.0 };
+    let s = if dd > 0.0 {
+        ((w[0] * d[0] + w[1] * d[1]) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let q = [w[0] - s * d[0], w[1] - s * d[1]];
     (q[0] * q[0] + q[1] * q[1]).sqrt()
 }
@@ -211,7 +225,11 @@ mod tests {
     #[test]
     fn axes_points_are_exact() {
         for n in [0.5, 1.0, 2.0, 8.0, 50.0] {
-            let c = Superellipse { n, m: n, aspect: 1.0 };
+            let c = Superellipse {
+                n,
+                m: n,
+                aspect: 1.0,
+            };
             assert_eq!(c.point_q1(0.0), [1.0, 0.0]);
             assert_eq!(c.point_q1(FRAC_PI_2), [0.0, 1.0]);
         }
@@ -219,7 +237,13 @@ mod tests {
 
     #[test]
     fn polar_point_lies_on_parametric_curve() {
-        for (n, m, a) in [(2.0, 2.0, 1.0), (8.0, 8.0, 1.0), (0.5, 0.5, 1.0), (4.0, 3.0, 2.0), (50.0, 50.0, 1.0)] {
+        for (n, m, a) in [
+            (2.0, 2.0, 1.0),
+            (8.0, 8.0, 1.0),
+            (0.5, 0.5, 1.0),
+            (4.0, 3.0, 2.0),
+            (50.0, 50.0, 1.0),
+        ] {
             let c = Superellipse { n, m, aspect: a };
             for k in 1..50 {
                 let phi = FRAC_PI_2 * k as f64 / 50.0;
@@ -234,7 +258,10 @@ mod tests {
                 }
                 let th = c.parametric_angle_q1(phi);
                 let q = c.point_parametric(th);
-                assert!((q[1].atan2(q[0]) - phi).abs() < 1e-9, "n={n}: {p:?} vs {q:?}");
+                assert!(
+                    (q[1].atan2(q[0]) - phi).abs() < 1e-9,
+                    "n={n}: {p:?} vs {q:?}"
+                );
             }
         }
     }
@@ -242,14 +269,21 @@ mod tests {
     #[test]
     fn sampling_meets_tolerance() {
         for n in [0.5, 2.0, 8.0, 50.0] {
-            let c = Superellipse { n, m: n, aspect: 1.0 };
+            let c = Superellipse {
+                n,
+                m: n,
+                aspect: 1.0,
+            };
             let tol = 1e-4;
             let pts = c.sample_q1(0.0, FRAC_PI_2, tol);
             // dense check of the Hausdorff distance curve -> polyline
             let mut worst: f64 = 0.0;
             for k in 0..=20000 {
                 let p = c.point_q1(FRAC_PI_2 * k as f64 / 20000.0);
-                let d = pts.windows(2).map(|w| point_segment_distance(p, w[0], w[1])).fold(f64::INFINITY, f64::min);
+                let d = pts
+                    .windows(2)
+                    .map(|w| point_segment_distance(p, w[0], w[1]))
+                    .fold(f64::INFINITY, f64::min);
                 worst = worst.max(d);
             }
             assert!(worst <= 1.05 * tol, "n={n}: worst {worst}");
@@ -259,7 +293,11 @@ mod tests {
     #[test]
     fn centre_line_is_mirror_symmetric() {
         for n in [0.5, 2.0, 8.0] {
-            let c = Superellipse { n, m: n, aspect: 1.0 };
+            let c = Superellipse {
+                n,
+                m: n,
+                aspect: 1.0,
+            };
             for psi in [0.0, 1.0, PI, 4.0] {
                 let (pts, closed) = sesp_centre_line(&c, psi, 1e-4);
                 assert_eq!(closed, psi == 0.0);

@@ -61,7 +61,10 @@ enum Prim {
 impl Prim {
     fn aabb(&self) -> Aabb {
         match *self {
-            Prim::Disk { c, r } => Aabb::new(Point::new(c[0] - r, c[1] - r), Point::new(c[0] + r, c[1] + r)),
+            Prim::Disk { c, r } => Aabb::new(
+                Point::new(c[0] - r, c[1] - r),
+                Point::new(c[0] + r, c[1] + r),
+            ),
             Prim::Rect { a, e, len, r } => {
                 let b = [a[0] + e[0] * len, a[1] + e[1] * len];
                 Aabb::new(
@@ -100,13 +103,22 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
     for &c in &seen {
         prims.push(Prim::Disk { c, r: radius });
     }
-    let n_seg = if closed && vertices.len() > 2 { vertices.len() } else { vertices.len().saturating_sub(1) };
+    let n_seg = if closed && vertices.len() > 2 {
+        vertices.len()
+    } else {
+        vertices.len().saturating_sub(1)
+    };
     for i in 0..n_seg {
         let a = vertices[i];
         let b = vertices[(i + 1) % vertices.len()];
         let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
         if len > 0.0 {
-            prims.push(Prim::Rect { a, e: [(b[0] - a[0]) / len, (b[1] - a[1]) / len], len, r: radius });
+            prims.push(Prim::Rect {
+                a,
+                e: [(b[0] - a[0]) / len, (b[1] - a[1]) / len],
+                len,
+                r: radius,
+            });
         }
     }
     let aabbs: Vec<Aabb> = prims.iter().map(Prim::aabb).collect();
@@ -115,7 +127,11 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
     let mut pieces = Vec::new();
     let mut cover: Vec<(f64, f64)> = Vec::new();
     for (k, prim) in prims.iter().enumerate() {
-        let others = || bvh.intersect_aabb(&aabbs[k]).map(|i| i as usize).filter(move |&i| i != k);
+        let others = || {
+            bvh.intersect_aabb(&aabbs[k])
+                .map(|i| i as usize)
+                .filter(move |&i| i != k)
+        };
         match *prim {
             Prim::Disk { c, r } => {
                 cover.clear();
@@ -137,8 +153,14 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
                 let n = [-e[1], e[0]];
                 // Right side walks along e, left side walks back: the union is on the left.
                 let sides = [
-                    ([a[0] - r * n[0], a[1] - r * n[1]], [a[0] - r * n[0] + len * e[0], a[1] - r * n[1] + len * e[1]]),
-                    ([a[0] + r * n[0] + len * e[0], a[1] + r * n[1] + len * e[1]], [a[0] + r * n[0], a[1] + r * n[1]]),
+                    (
+                        [a[0] - r * n[0], a[1] - r * n[1]],
+                        [a[0] - r * n[0] + len * e[0], a[1] - r * n[1] + len * e[1]],
+                    ),
+                    (
+                        [a[0] + r * n[0] + len * e[0], a[1] + r * n[1] + len * e[1]],
+                        [a[0] + r * n[0], a[1] + r * n[1]],
+                    ),
                 ];
                 let ends = [a, [a[0] + len * e[0], a[1] + len * e[1]]];
                 for (p0, p1) in sides {
@@ -153,8 +175,12 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
                         line_cover(p0, p1, &prims[i], &mut cover);
                     }
                     for (s0, s1) in complement(&mut cover, 0.0, 1.0) {
-                        let at = |s: f64| [p0[0] + s * (p1[0] - p0[0]), p0[1] + s * (p1[1] - p0[1])];
-                        pieces.push(Piece::Line { a: at(s0), b: at(s1) });
+                        let at =
+                            |s: f64| [p0[0] + s * (p1[0] - p0[0]), p0[1] + s * (p1[1] - p0[1])];
+                        pieces.push(Piece::Line {
+                            a: at(s0),
+                            b: at(s1),
+                        });
                     }
                 }
             }
@@ -238,7 +264,11 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
             // closed form, the directions within 90° of its segment (cut at its far end).
             let b = [a[0] + len * e[0], a[1] + len * e[1]];
             if rr == r && (c == a || c == b) {
-                let dir = if c == a { e[1].atan2(e[0]) } else { (-e[1]).atan2(-e[0]) };
+                let dir = if c == a {
+                    e[1].atan2(e[0])
+                } else {
+                    (-e[1]).atan2(-e[0])
+                };
                 let q = len / r;
                 if q >= 1.0 {
                     push_arc(dir - FRAC_PI_2, dir + FRAC_PI_2, out);
@@ -251,7 +281,12 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
             }
             let n = [-e[1], e[0]];
             let corner = |u: f64, v: f64| [a[0] + u * e[0] + v * n[0], a[1] + u * e[1] + v * n[1]];
-            let q = [corner(0.0, -rr), corner(len, -rr), corner(len, rr), corner(0.0, rr)];
+            let q = [
+                corner(0.0, -rr),
+                corner(len, -rr),
+                corner(len, rr),
+                corner(0.0, rr),
+            ];
             let mut angles: Vec<f64> = Vec::with_capacity(8);
             for k in 0..4 {
                 segment_circle_angles(q[k], q[(k + 1) % 4], c, r, &mut angles);
@@ -264,7 +299,11 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
             let m = angles.len();
             for k in 0..m {
                 let t0 = angles[k];
-                let t1 = if k + 1 < m { angles[k + 1] } else { angles[0] + TAU };
+                let t1 = if k + 1 < m {
+                    angles[k + 1]
+                } else {
+                    angles[0] + TAU
+                };
                 if t1 - t0 <= 0.0 {
                     continue;
                 }
@@ -341,8 +380,18 @@ fn complement(cover: &mut [(f64, f64)], lo: f64, hi: f64) -> Vec<(f64, f64)> {
 }
 
 // 8-point Gauss–Legendre nodes and weights on [-1, 1].
-const GL_X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-const GL_W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+const GL_X: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_W: [f64; 4] = [
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
 
 /// Green's-theorem moments of the region bounded by `pieces`.
 pub fn moments(pieces: &[Piece]) -> Moments {
@@ -354,18 +403,25 @@ pub fn moments(pieces: &[Piece]) -> Moments {
                 m.area += 0.5 * (a[0] * b[1] - b[0] * a[1]);
                 m.mx += 0.5 * dy * (a[0] * a[0] + a[0] * dx + dx * dx / 3.0);
                 m.my -= 0.5 * dx * (a[1] * a[1] + a[1] * dy + dy * dy / 3.0);
-                let cube = |p: f64, d: f64| p * p * p + 1.5 * p * p * d + p * d * d + 0.25 * d * d * d;
+                let cube =
+                    |p: f64, d: f64| p * p * p + 1.5 * p * p * d + p * d * d + 0.25 * d * d * d;
                 m.j += (dy * cube(a[0], dx) - dx * cube(a[1], dy)) / 3.0;
             }
             Piece::Arc { c, r, t0, t1 } => {
                 // area in closed form, the rest by Gauss–Legendre on short sub-arcs.
-                m.area += 0.5 * (r * r * (t1 - t0) + r * (c[0] * (t1.sin() - t0.sin()) - c[1] * (t1.cos() - t0.cos())));
+                m.area += 0.5
+                    * (r * r * (t1 - t0)
+                        + r * (c[0] * (t1.sin() - t0.sin()) - c[1] * (t1.cos() - t0.cos())));
                 let subs = ((t1 - t0) / (PI / 8.0)).ceil().max(1.0) as usize;
                 let h = (t1 - t0) / subs as f64;
                 for s in 0..subs {
                     let mid = t0 + (s as f64 + 0.5) * h;
                     for k in 0..8 {
-                        let (xi, wi) = if k < 4 { (GL_X[k], GL_W[k]) } else { (-GL_X[k - 4], GL_W[k - 4]) };
+                        let (xi, wi) = if k < 4 {
+                            (GL_X[k], GL_W[k])
+                        } else {
+                            (-GL_X[k - 4], GL_W[k - 4])
+                        };
                         let t = mid + 0.5 * h * xi;
                         let w = 0.5 * h * wi;
                         let (st, ct) = t.sin_cos();
@@ -403,9 +459,16 @@ pub fn rings(pieces: &[Piece], max_step: f64) -> Vec<Vec<P>> {
     let n = parts.len();
     let mut used = vec![false; n];
     // match each part's end to the nearest unused start (parts are few: O(n log n) via sort)
-    let mut starts: Vec<(f64, usize)> = parts.iter().enumerate().map(|(i, p)| (p[0][0], i)).collect();
+    let mut starts: Vec<(f64, usize)> = parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p[0][0], i))
+        .collect();
     starts.sort_by(|a, b| a.0.partial_cmp(&b.0).expect("finite"));
-    let scale = parts.iter().flatten().fold(1.0f64, |s, p| s.max(p[0].abs()).max(p[1].abs()));
+    let scale = parts
+        .iter()
+        .flatten()
+        .fold(1.0f64, |s, p| s.max(p[0].abs()).max(p[1].abs()));
     let eps = 1e-7 * scale;
     let find_next = |end: P, used: &Vec<bool>| -> Option<usize> {
         let lo = starts.partition_point(|s| s.0 < end[0] - eps);
@@ -474,7 +537,12 @@ mod tests {
         let m = area(&v, true, 0.1);
         let outer = 1.2 * 1.2 - 4.0 * 0.01 + PI * 0.01;
         let inner = 0.8 * 0.8;
-        assert!((m.area - (outer - inner)).abs() < 1e-12, "{} vs {}", m.area, outer - inner);
+        assert!(
+            (m.area - (outer - inner)).abs() < 1e-12,
+            "{} vs {}",
+            m.area,
+            outer - inner
+        );
         assert!((m.mx / m.area - 0.5).abs() < 1e-12);
     }
 

@@ -1,0 +1,50 @@
+//! Property tests (proptest): no panic and finite answers over the valid parameter
+//! space; overlap symmetric in the two bodies and invariant under rigid motions.
+
+use proptest::prelude::*;
+use sesp_core::geometry::{contacts, distance, overlaps, PeriodicBox, Pose, Shape};
+use std::f64::consts::TAU;
+
+fn shape() -> impl Strategy<Value = Shape> {
+    (0.3f64..60.0, 0.0f64..TAU, 1e-3f64..0.6)
+        .prop_map(|(n, psi, t)| Shape::sesp(n, psi, t, None, 1.0, Some(1e-4)).unwrap())
+}
+
+fn pose() -> impl Strategy<Value = Pose> {
+    (-3.0f64..3.0, -3.0f64..3.0, -10.0f64..10.0).prop_map(|(x, y, a)| Pose::new(x, y, a))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn constructor_is_finite(n in 0.2f64..200.0, psi in 0.0f64..TAU, t in 1e-4f64..1.0, aspect in 0.1f64..10.0) {
+        let s = Shape::sesp(n, psi, t, None, aspect, Some(1e-3)).unwrap();
+        prop_assert!(s.area() > 0.0 && s.area().is_finite());
+        prop_assert!(s.inertia().is_finite() && s.inertia() > 0.0);
+    }
+
+    #[test]
+    fn overlap_symmetric(a in shape(), b in shape(), pa in pose(), pb in pose()) {
+        let d = distance(&a, &pa, &b, &pb, None).unwrap();
+        prop_assert!(d.is_finite());
+        let ab = overlaps(&a, &pa, &b, &pb, None).unwrap();
+        let ba = overlaps(&b, &pb, &a, &pa, None).unwrap();
+        if d.abs() > 1e-9 {
+            prop_assert_eq!(ab, ba);
+            prop_assert_eq!(ab, d < 0.0);
+        }
+        for c in contacts(&a, &pa, &b, &pb, None).unwrap() {
+            prop_assert!(c.depth > 0.0 && c.normal[0].is_finite() && c.normal[1].is_finite());
+        }
+    }
+
+    #[test]
+    fn periodic_shift_invariant(a in shape(), pa in pose(), pb in pose(), i in -1000i32..1000, j in -1000i32..1000) {
+        let bx = PeriodicBox::new(12.0, 13.0).unwrap();
+        let d0 = distance(&a, &pa, &a, &pb, Some(&bx)).unwrap();
+        let shifted = Pose::new(pb.x + i as f64 * bx.lx, pb.y + j as f64 * bx.ly, pb.angle);
+        let d1 = distance(&a, &pa, &a, &shifted, Some(&bx)).unwrap();
+        prop_assert!((d0 - d1).abs() < 1e-9);
+    }
+}
