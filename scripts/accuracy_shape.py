@@ -22,9 +22,12 @@ import sesp  # noqa: E402
 from reference import thick  # noqa: E402
 
 TOLS = [1e-2, 1e-3, 1e-4, 3e-5, 1e-5, 3e-6]
-GRID = [(n, psi, t) for n in (0.5, 1, 2, 4, 8, 20)
-        for psi in (0, math.pi / 2, math.pi, 3 * math.pi / 2, 1.9 * math.pi)
-        for t in (0.05, 0.1, 0.3)]
+GRID = [
+    (n, psi, t)
+    for n in (0.5, 1, 2, 4, 8, 20)
+    for psi in (0, math.pi / 2, math.pi, 3 * math.pi / 2, 1.9 * math.pi)
+    for t in (0.05, 0.1, 0.3)
+]
 
 
 def main() -> None:
@@ -47,9 +50,13 @@ def main() -> None:
         for n in (2, 8):
             s = sesp.Shape.sesp(n, math.pi, 0.1, tolerance=tol)
             reach = 2 * s.bounding_radius
-            p = np.column_stack([rng.uniform(-reach, reach, 40 * args.pairs),
-                                 rng.uniform(-reach, reach, 40 * args.pairs),
-                                 rng.uniform(0, 2 * math.pi, 40 * args.pairs)])
+            p = np.column_stack(
+                [
+                    rng.uniform(-reach, reach, 40 * args.pairs),
+                    rng.uniform(-reach, reach, 40 * args.pairs),
+                    rng.uniform(0, 2 * math.pi, 40 * args.pairs),
+                ]
+            )
             d = sesp.distance(s, (0, 0, 0), s, p)
             p = p[np.abs(d) < 0.05][: args.pairs]
             best = math.inf
@@ -59,8 +66,9 @@ def main() -> None:
                 best = min(best, time.perf_counter() - t0)
             cost[n] = best / len(p) * sesp.num_threads()  # core-seconds per test
             verts = len(s.vertices)
-        rows.append((tol, max(errs), float(np.median(errs)), cost[2], cost[8],
-                     t_build / len(GRID), verts))
+        rows.append(
+            (tol, max(errs), float(np.median(errs)), cost[2], cost[8], t_build / len(GRID), verts)
+        )
         print(rows[-1], flush=True)
     md = [
         "# Shape tolerance: accuracy vs time",
@@ -76,10 +84,17 @@ def main() -> None:
         "|---|---|---|---|---|---|---|",
     ]
     for tol, worst, med, c2, c8, b, v in rows:
-        md.append(f"| {tol:g} | {worst:.2e} | {med:.2e} | {c2 * 1e9:.0f} | {c8 * 1e9:.0f} | "
-                  f"{b * 1e3:.2f} | {v} |")
-    md += ["", f"Default: `sesp.DEFAULT_TOLERANCE` = {sesp.DEFAULT_TOLERANCE:g}.", "",
-           "![area error vs overlap cost](accuracy_shape.png)", ""]
+        md.append(
+            f"| {tol:g} | {worst:.2e} | {med:.2e} | {c2 * 1e9:.0f} | {c8 * 1e9:.0f} | "
+            f"{b * 1e3:.2f} | {v} |"
+        )
+    md += [
+        "",
+        f"Default: `sesp.DEFAULT_TOLERANCE` = {sesp.DEFAULT_TOLERANCE:g}.",
+        "",
+        "![area error vs overlap cost](accuracy_shape.png)",
+        "",
+    ]
     with open(os.path.join(args.out, "accuracy_shape.md"), "w") as f:
         f.write("\n".join(md))
     import matplotlib

@@ -39,8 +39,13 @@ def near_contact(s, count, rng):
     out = []
     while sum(len(o) for o in out) < count:
         m = 20 * count
-        p = np.column_stack([rng.uniform(-reach, reach, m), rng.uniform(-reach, reach, m),
-                             rng.uniform(0, 2 * math.pi, m)])
+        p = np.column_stack(
+            [
+                rng.uniform(-reach, reach, m),
+                rng.uniform(-reach, reach, m),
+                rng.uniform(0, 2 * math.pi, m),
+            ]
+        )
         d = sesp.distance(s, (0, 0, 0), s, p)
         out.append(p[np.abs(d) < 0.05])
     return np.concatenate(out)[:count]
@@ -76,18 +81,26 @@ def main() -> None:
     per = {}
     for threads in (1, 2):
         env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
-        out = subprocess.run([sys.executable, __file__, "--child", str(threads), "--pairs",
-                              str(args.pairs)], env=env, check=True, capture_output=True,
-                             text=True).stdout
+        out = subprocess.run(
+            [sys.executable, __file__, "--child", str(threads), "--pairs", str(args.pairs)],
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
         for line in out.split("\n"):
             if line.strip():
                 n, psi, t = line.split()
                 per[(float(n), float(psi), threads)] = float(t)
     rng = np.random.default_rng(0)
-    print(f"# overlap benchmark, {platform.processor() or platform.machine()}, "
-          f"sesp {sesp.__version__}, shapely {shapely.__version__}, {args.pairs} near-contact pairs")
-    print("| n | psi | sesp 1 thread (us/test) | sesp 2 threads | speed-up 1->2 | "
-          "shapely prepared (us/test) | sesp/shapely (1 thread) |")
+    print(
+        f"# overlap benchmark, {platform.processor() or platform.machine()}, "
+        f"sesp {sesp.__version__}, shapely {shapely.__version__}, {args.pairs} near-contact pairs"
+    )
+    print(
+        "| n | psi | sesp 1 thread (us/test) | sesp 2 threads | speed-up 1->2 | "
+        "shapely prepared (us/test) | sesp/shapely (1 thread) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
         s = sesp.Shape.sesp(n, psi, 0.1)
@@ -97,8 +110,10 @@ def main() -> None:
         gb = placed_many(shapely_shape(s), poses)
         t_sh = best_of(lambda ga=ga, gb=gb: shapely.intersects(ga, gb), repeat=3) / args.pairs
         t1, t2 = per[(float(n), float(psi), 1)], per[(float(n), float(psi), 2)]
-        print(f"| {n:g} | {psi / math.pi:g}π | {t1 * 1e6:.3f} | {t2 * 1e6:.3f} | {t1 / t2:.2f}x | "
-              f"{t_sh * 1e6:.2f} | {t_sh / t1:.0f}x |")
+        print(
+            f"| {n:g} | {psi / math.pi:g}π | {t1 * 1e6:.3f} | {t2 * 1e6:.3f} | {t1 / t2:.2f}x | "
+            f"{t_sh * 1e6:.2f} | {t_sh / t1:.0f}x |"
+        )
 
 
 if __name__ == "__main__":

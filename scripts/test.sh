@@ -9,5 +9,6 @@ cargo clippy --workspace --all-targets --quiet -- -D warnings
 cargo nextest run --workspace --exclude sesp-py --no-fail-fast
 cargo test --doc -p sesp-core --quiet
 ruff check python tests scripts
+ruff format --check python tests scripts
 # Run from tests/ so `import sesp` finds the installed wheel, not the source tree.
 python3 -m pytest -q -p no:cacheprovider tests

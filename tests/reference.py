@@ -30,8 +30,9 @@ def exact_curve(n: float, psi: float, samples: int = 20000) -> tuple[np.ndarray,
     php = np.mod(np.arctan2(yp, xp), 2 * math.pi)
     keep = (php > lo) & (php < hi)
     all_phi = np.concatenate([phi, php[keep]])
-    pts = np.concatenate([np.column_stack([r * np.cos(phi), r * np.sin(phi)]),
-                          np.column_stack([xp[keep], yp[keep]])])
+    pts = np.concatenate(
+        [np.column_stack([r * np.cos(phi), r * np.sin(phi)]), np.column_stack([xp[keep], yp[keep]])]
+    )
     order = np.argsort(all_phi, kind="stable")
     return pts[order], psi == 0.0
 

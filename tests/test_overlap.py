@@ -9,8 +9,15 @@ import shapely
 import sesp
 from reference import QUAD_SEGS, placed_many, thick
 
-SHAPES = [(0.5, 0.0, 0.1), (1, math.pi / 2, 0.05), (2, math.pi, 0.1), (4, 3 * math.pi / 2, 0.3),
-          (8, math.pi, 0.1), (20, 1.9 * math.pi, 0.05), (2, 0.0, 0.3)]
+SHAPES = [
+    (0.5, 0.0, 0.1),
+    (1, math.pi / 2, 0.05),
+    (2, math.pi, 0.1),
+    (4, 3 * math.pi / 2, 0.3),
+    (8, math.pi, 0.1),
+    (20, 1.9 * math.pi, 0.05),
+    (2, 0.0, 0.3),
+]
 
 
 def near_contact_poses(a, b, count, rng, band=0.05):
@@ -82,11 +89,13 @@ def test_invariance_under_common_rigid_motion(pairs):
     clear = np.abs(d) > 1e-9
     for x, y, th in [(3.0, -2.0, 0.7), (-100.0, 55.5, -2.1), (0.1, 0.2, 2 * math.pi)]:
         c, s = math.cos(th), math.sin(th)
-        moved = np.column_stack([
-            x + c * poses[:, 0] - s * poses[:, 1],
-            y + s * poses[:, 0] + c * poses[:, 1],
-            poses[:, 2] + th,
-        ])
+        moved = np.column_stack(
+            [
+                x + c * poses[:, 0] - s * poses[:, 1],
+                y + s * poses[:, 0] + c * poses[:, 1],
+                poses[:, 2] + th,
+            ]
+        )
         got = sesp.overlaps(a, (x, y, th), b, moved)
         np.testing.assert_array_equal(got[clear], base[clear])
 

@@ -34,7 +34,9 @@ def _demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(args.seed)
-    fig, axes = plt.subplots(len(DEMO_PSI), len(DEMO_N), figsize=(2 * len(DEMO_N), 2 * len(DEMO_PSI)))
+    fig, axes = plt.subplots(
+        len(DEMO_PSI), len(DEMO_N), figsize=(2 * len(DEMO_N), 2 * len(DEMO_PSI))
+    )
     rows = []
     for i, psi in enumerate(DEMO_PSI):
         for j, n in enumerate(DEMO_N):
@@ -42,11 +44,13 @@ def _demo(args: argparse.Namespace) -> int:
             s = Shape.sesp(n, psi, args.thickness)
             build = time.perf_counter() - t0
             reach = 2 * s.bounding_radius
-            poses = np.column_stack([
-                rng.uniform(-reach, reach, args.pairs),
-                rng.uniform(-reach, reach, args.pairs),
-                rng.uniform(0, 2 * math.pi, args.pairs),
-            ])
+            poses = np.column_stack(
+                [
+                    rng.uniform(-reach, reach, args.pairs),
+                    rng.uniform(-reach, reach, args.pairs),
+                    rng.uniform(0, 2 * math.pi, args.pairs),
+                ]
+            )
             t0 = time.perf_counter()
             hit = overlaps(s, (0.0, 0.0, 0.0), s, poses)
             dt = time.perf_counter() - t0
@@ -69,10 +73,15 @@ def _demo(args: argparse.Namespace) -> int:
     fig_path = out / "shapes.png"
     fig.savefig(fig_path, dpi=110)
     plt.close(fig)
-    header = f"{'n':>5} {'psi/pi':>7} {'area':>9} {'verts':>6} {'A_ex(MC)':>9} {'ns/test':>8} {'build ms':>9}"
+    header = (
+        f"{'n':>5} {'psi/pi':>7} {'area':>9} {'verts':>6} {'A_ex(MC)':>9} "
+        f"{'ns/test':>8} {'build ms':>9}"
+    )
     lines = [header]
     for n, psi, area, k, a_ex, ns, ms in rows:
-        lines.append(f"{n:5g} {psi / math.pi:7.2f} {area:9.5f} {k:6d} {a_ex:9.3f} {ns:8.0f} {ms:9.2f}")
+        lines.append(
+            f"{n:5g} {psi / math.pi:7.2f} {area:9.5f} {k:6d} {a_ex:9.3f} {ns:8.0f} {ms:9.2f}"
+        )
     table = "\n".join(lines)
     (out / "shapes.txt").write_text(table + "\n")
     print(table)

@@ -89,7 +89,9 @@ class Shape:
         v = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64))
         if v.ndim != 2 or v.shape[1] != 2:
             raise ParameterError(f"vertices has shape {v.shape}; it must be (k, 2)")
-        return cls(_sesp.NativeShape.polyline(v, _convert.real("thickness", thickness), bool(closed)))
+        return cls(
+            _sesp.NativeShape.polyline(v, _convert.real("thickness", thickness), bool(closed))
+        )
 
     @property
     def vertices(self) -> np.ndarray:

@@ -129,7 +129,8 @@ def test_huge_coordinates_in_a_periodic_box():
         far = other + [round(shift) * box[0], round(shift) * box[1], 0]
         assert sesp.overlaps(s, base, s, far, box=box) == ref
         assert sesp.distance(s, base, s, far, box=box) == pytest.approx(
-            sesp.distance(s, base, s, other, box=box), abs=1e-9)
+            sesp.distance(s, base, s, other, box=box), abs=1e-9
+        )
     # a box barely larger than the pair works; one slightly smaller is refused
     need = 4 * s.bounding_radius
     assert sesp.overlaps(s, (0, 0, 0), s, (need / 2, 0, 0), box=need) is False
