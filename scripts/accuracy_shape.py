@@ -35,7 +35,7 @@ def main() -> None:
     ap.add_argument("--pairs", type=int, default=20000)
     ap.add_argument("--out", default=os.path.join(HERE, "..", "docs"))
     args = ap.parse_args()
-    refs = {g: thick(*g).area for g in GRID}
+    refs = {g: thick(*g, quad_segs=64).area for g in GRID}
     rng = np.random.default_rng(0)
     rows = []
     for tol in TOLS:

@@ -275,22 +275,10 @@ fn distance_many<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let pa = poses(py, "poses_a", &poses_a)?;
     let pb = poses(py, "poses_b", &poses_b)?;
-    if pa.len() != pb.len() {
-        return Err(param(
-            py,
-            "poses_b",
-            format!("{} rows", pb.len()),
-            &format!("as many rows as poses_a ({})", pa.len()),
-        ));
-    }
     let bx = pbox(py, r#box)?;
     let (sa, sb) = (a.inner.clone(), b.inner.clone());
     let out = guarded(py, move || {
-        use rayon::prelude::*;
-        pa.par_iter()
-            .zip(pb.par_iter())
-            .map(|(p, q)| geometry::distance(&sa, p, &sb, q, bx.as_ref()))
-            .collect::<Result<Vec<f64>, _>>()
+        geometry::distance_many(&sa, &pa, &sb, &pb, bx.as_ref())
     })?;
     Ok(Array1::from_vec(out).into_pyarray(py))
 }

@@ -12,6 +12,6 @@ pub mod superellipse;
 pub mod union;
 
 pub use contact::{contacts, Contact};
-pub use overlap::{distance, overlaps, overlaps_many};
+pub use overlap::{distance, distance_many, overlaps, overlaps_many};
 pub use pose::{PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};

@@ -20,6 +20,22 @@ pub(crate) struct PairFrame {
     pub margin: f64,
 }
 
+/// Errors unless both poses are finite and the box (if any) holds the pair.
+fn check_pair(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> Result<()> {
+    pa.check("pose_a")?;
+    pb.check("pose_b")?;
+    match pbox {
+        Some(bx) => bx.check_pair(a, b),
+        None => Ok(()),
+    }
+}
+
 /// Validates the inputs and returns b's frame in a's frame, or `None` when the
 /// bounding circles are apart by at least `extra`.
 pub(crate) fn pair_frame(
@@ -30,11 +46,7 @@ pub(crate) fn pair_frame(
     pbox: Option<&PeriodicBox>,
     extra: f64,
 ) -> Result<Option<PairFrame>> {
-    pa.check("pose_a")?;
-    pb.check("pose_b")?;
-    if let Some(bx) = pbox {
-        bx.check_pair(a, b)?;
-    }
+    check_pair(a, pa, b, pb, pbox)?;
     let rel = relative(pa, pb, pbox);
     let reach = a.bounding_radius() + b.bounding_radius() + extra;
     if rel.x * rel.x + rel.y * rel.y >= reach * reach {
@@ -121,11 +133,7 @@ pub fn distance(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> Result<f64> {
-    pa.check("pose_a")?;
-    pb.check("pose_b")?;
-    if let Some(bx) = pbox {
-        bx.check_pair(a, b)?;
-    }
+    check_pair(a, pa, b, pb, pbox)?;
     let rel = relative(pa, pb, pbox);
     let iso = Isometry::new([rel.x, rel.y].into(), rel.angle);
     let best = Cell::new(f64::INFINITY);
@@ -148,15 +156,15 @@ fn aabb_distance(p: &Aabb, q: &Aabb) -> f64 {
     gx.hypot(gy)
 }
 
-/// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]`, in parallel.
-/// Every pose is checked first, so a bad pose is reported before any work is done.
-pub fn overlaps_many(
+/// Errors unless the two pose lists match in length, every pose is finite and the box
+/// (if any) holds the pair; done before any work so a bad row is reported at once.
+fn check_many(
     a: &Shape,
     poses_a: &[Pose],
     b: &Shape,
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
-) -> Result<Vec<bool>> {
+) -> Result<()> {
     if poses_a.len() != poses_b.len() {
         return Err(crate::SespError::invalid(
             "poses_b",
@@ -170,13 +178,42 @@ pub fn overlaps_many(
     for p in poses_b {
         p.check("poses_b")?;
     }
-    if let Some(bx) = pbox {
-        bx.check_pair(a, b)?;
+    match pbox {
+        Some(bx) => bx.check_pair(a, b),
+        None => Ok(()),
     }
-    Ok(poses_a
+}
+
+/// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]`, in parallel.
+pub fn overlaps_many(
+    a: &Shape,
+    poses_a: &[Pose],
+    b: &Shape,
+    poses_b: &[Pose],
+    pbox: Option<&PeriodicBox>,
+) -> Result<Vec<bool>> {
+    check_many(a, poses_a, b, poses_b, pbox)?;
+    poses_a
         .par_iter()
         .zip(poses_b.par_iter())
         .with_min_len(256)
-        .map(|(pa, pb)| overlaps(a, pa, b, pb, pbox).unwrap_or(false))
-        .collect())
+        .map(|(pa, pb)| overlaps(a, pa, b, pb, pbox))
+        .collect()
+}
+
+/// Signed surface distances for many pose pairs, in parallel (see [`distance`]).
+pub fn distance_many(
+    a: &Shape,
+    poses_a: &[Pose],
+    b: &Shape,
+    poses_b: &[Pose],
+    pbox: Option<&PeriodicBox>,
+) -> Result<Vec<f64>> {
+    check_many(a, poses_a, b, poses_b, pbox)?;
+    poses_a
+        .par_iter()
+        .zip(poses_b.par_iter())
+        .with_min_len(256)
+        .map(|(pa, pb)| distance(a, pa, b, pb, pbox))
+        .collect()
 }
