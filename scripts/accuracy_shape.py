@@ -90,7 +90,11 @@ def main() -> None:
         )
     md += [
         "",
-        f"Default: `sesp.DEFAULT_TOLERANCE` = {sesp.DEFAULT_TOLERANCE:g}.",
+        f"Default: `sesp.DEFAULT_TOLERANCE` = {sesp.DEFAULT_TOLERANCE:g}, the coarsest "
+        "tolerance whose worst area error is below 1e-4. The worst error is set by the cusps "
+        "of n = 0.5, where the tube's arms overlap and the area is first order in the chord "
+        "error. Below 1e-5 it stops falling; that floor is probably the reference's own "
+        "resolution (polygonal caps, quad_segs = 64), not sesp's.",
         "",
         "![area error vs overlap cost](accuracy_shape.png)",
         "",

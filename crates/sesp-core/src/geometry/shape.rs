@@ -13,7 +13,7 @@ use std::f64::consts::TAU;
 ///
 /// Chosen from the accuracy-vs-time table in `docs/accuracy.md`: the worst area error
 /// over the validation grid (n = 0.5 … 20, all apertures, t = 0.05 … 0.3) is 5.6e-5
-/// relative at 1e-5 but 4.9e-4 at 1e-4, set by the cusps of n = 0.5, where the two arms
+/// relative at 1e-5 but 4.9e-4 at 1e-4 (which is 2.7× cheaper per near-contact test), set by the cusps of n = 0.5, where the two arms
 /// of the tube overlap and the area is first-order in the chord error.
 pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
