@@ -101,6 +101,7 @@ struct PyShape {
 
 #[pymethods]
 impl PyShape {
+    /// A SeSP (see `sesp.Shape.sesp`).
     #[staticmethod]
     #[pyo3(signature = (n, psi, thickness, m=None, aspect=1.0, tolerance=None))]
     fn sesp(
@@ -116,6 +117,7 @@ impl PyShape {
         Ok(PyShape { inner: Arc::new(s) })
     }
 
+    /// A disk of `radius` centred on the origin.
     #[staticmethod]
     fn disk(py: Python<'_>, radius: f64) -> PyResult<Self> {
         Ok(PyShape {
@@ -123,6 +125,7 @@ impl PyShape {
         })
     }
 
+    /// A rod along x with spine `length`.
     #[staticmethod]
     fn rod(py: Python<'_>, length: f64, thickness: f64) -> PyResult<Self> {
         Ok(PyShape {
@@ -130,6 +133,7 @@ impl PyShape {
         })
     }
 
+    /// A (k, 2) polyline thickened to `thickness`.
     #[staticmethod]
     fn polyline(
         py: Python<'_>,
@@ -156,36 +160,44 @@ impl PyShape {
         })
     }
 
+    /// Centre-line vertices, (k, 2).
     #[getter]
     fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let v = self.inner.vertices();
         Array2::from_shape_fn((v.len(), 2), |(i, j)| v[i][j]).into_pyarray(py)
     }
+    /// Full thickness.
     #[getter]
     fn thickness(&self) -> f64 {
         self.inner.thickness()
     }
+    /// Whether the centre line is closed.
     #[getter]
     fn closed(&self) -> bool {
         self.inner.is_closed()
     }
+    /// Exact union area of the thick shape.
     #[getter]
     fn area(&self) -> f64 {
         self.inner.area()
     }
+    /// Centroid in the body frame.
     #[getter]
     fn centroid(&self) -> (f64, f64) {
         let c = self.inner.centroid();
         (c[0], c[1])
     }
+    /// Polar moment about the centroid, unit density.
     #[getter]
     fn inertia(&self) -> f64 {
         self.inner.inertia()
     }
+    /// Centre-line length.
     #[getter]
     fn arc_length(&self) -> f64 {
         self.inner.arc_length()
     }
+    /// Largest distance from the origin to the thick shape.
     #[getter]
     fn bounding_radius(&self) -> f64 {
         self.inner.bounding_radius()
@@ -219,6 +231,7 @@ impl PyShape {
         d.set_item("thickness", self.inner.thickness())?;
         Ok(d)
     }
+    /// Boundary rings (outer CCW, holes CW), arcs at `max_step` radians per chord.
     fn outline<'py>(
         &self,
         py: Python<'py>,
@@ -241,6 +254,28 @@ impl PyShape {
     }
 }
 
+/// A core query over many pose pairs.
+type ManyQuery<T> =
+    fn(&Shape, &[Pose], &Shape, &[Pose], Option<&PeriodicBox>) -> Result<Vec<T>, SespError>;
+
+/// Reads two (N, 3) pose arrays and the box, runs `query` without the GIL, returns an array.
+fn pair_query<'py, T: numpy::Element + Send>(
+    py: Python<'py>,
+    a: &PyShape,
+    poses_a: &PyReadonlyArray2<'py, f64>,
+    b: &PyShape,
+    poses_b: &PyReadonlyArray2<'py, f64>,
+    r#box: Option<(f64, f64)>,
+    query: ManyQuery<T>,
+) -> PyResult<Bound<'py, PyArray1<T>>> {
+    let pa = poses(py, "poses_a", poses_a)?;
+    let pb = poses(py, "poses_b", poses_b)?;
+    let bx = pbox(py, r#box)?;
+    let (sa, sb) = (a.inner.clone(), b.inner.clone());
+    let out = guarded(py, move || query(&sa, &pa, &sb, &pb, bx.as_ref()))?;
+    Ok(Array1::from_vec(out).into_pyarray(py))
+}
+
 /// Overlap verdicts for matching rows of two (N, 3) pose arrays; rayon, GIL released.
 #[pyfunction]
 #[pyo3(signature = (a, poses_a, b, poses_b, r#box=None))]
@@ -252,14 +287,7 @@ fn overlaps_many<'py>(
     poses_b: PyReadonlyArray2<'py, f64>,
     r#box: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-    let pa = poses(py, "poses_a", &poses_a)?;
-    let pb = poses(py, "poses_b", &poses_b)?;
-    let bx = pbox(py, r#box)?;
-    let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let out = guarded(py, move || {
-        geometry::overlaps_many(&sa, &pa, &sb, &pb, bx.as_ref())
-    })?;
-    Ok(Array1::from_vec(out).into_pyarray(py))
+    pair_query(py, a, &poses_a, b, &poses_b, r#box, geometry::overlaps_many)
 }
 
 /// Signed surface distances for matching rows of two (N, 3) pose arrays.
@@ -273,14 +301,7 @@ fn distance_many<'py>(
     poses_b: PyReadonlyArray2<'py, f64>,
     r#box: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let pa = poses(py, "poses_a", &poses_a)?;
-    let pb = poses(py, "poses_b", &poses_b)?;
-    let bx = pbox(py, r#box)?;
-    let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let out = guarded(py, move || {
-        geometry::distance_many(&sa, &pa, &sb, &pb, bx.as_ref())
-    })?;
-    Ok(Array1::from_vec(out).into_pyarray(py))
+    pair_query(py, a, &poses_a, b, &poses_b, r#box, geometry::distance_many)
 }
 
 /// Every contact between two placed shapes: (points (k,2), normals (k,2), depths (k,),

@@ -42,6 +42,8 @@ pub fn contacts(
         return Ok(Vec::new());
     };
     let m = f.margin;
+    // Below this centre-line distance the closest-point direction is rounding noise.
+    let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
     // (i, j) -> (depth, point, normal) in a's frame
     let mut hits: HashMap<(u32, u32), Hit> = HashMap::new();
     for (i, j) in near_leaf_pairs(a, b, &f.iso, m) {
@@ -51,11 +53,10 @@ pub fn contacts(
         if d >= m {
             continue;
         }
-        let scale = 1.0 + a.bounding_radius() + b.bounding_radius();
-        let (normal, depth) = if d > 1e-12 * scale {
+        let (normal, depth) = if d > crossing {
             ([dx / d, dy / d], m - d)
         } else {
-            let (n, extra) = uncross(a, b, &f.iso, seg_a, j);
+            let (n, extra) = uncross(b, &f.iso, seg_a, j);
             (n, m + extra)
         };
         let ra = a.radius();
@@ -142,13 +143,11 @@ pub fn contacts(
 /// un-crosses it from a's (along a normal of either segment), as (unit direction from a
 /// to b, length).
 fn uncross(
-    a: &Shape,
     b: &Shape,
     iso: &parry2d_f64::math::Isometry<f64>,
     seg_a: [f64; 4],
     j: u32,
 ) -> ([f64; 2], f64) {
-    let _ = a;
     let [b0, b1] = b.segments()[j as usize];
     let p0 = iso * parry2d_f64::math::Point::new(b0[0], b0[1]);
     let p1 = iso * parry2d_f64::math::Point::new(b1[0], b1[1]);

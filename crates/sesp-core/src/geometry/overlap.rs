@@ -47,15 +47,27 @@ pub(crate) fn pair_frame(
     extra: f64,
 ) -> Result<Option<PairFrame>> {
     check_pair(a, pa, b, pb, pbox)?;
+    Ok(frame(a, pa, b, pb, pbox, extra))
+}
+
+/// [`pair_frame`] for inputs already checked.
+fn frame(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    extra: f64,
+) -> Option<PairFrame> {
     let rel = relative(pa, pb, pbox);
     let reach = a.bounding_radius() + b.bounding_radius() + extra;
     if rel.x * rel.x + rel.y * rel.y >= reach * reach {
-        return Ok(None);
+        return None;
     }
-    Ok(Some(PairFrame {
+    Some(PairFrame {
         iso: Isometry::new([rel.x, rel.y].into(), rel.angle),
         margin: a.radius() + b.radius(),
-    }))
+    })
 }
 
 /// Closest points of segment `i` of a and segment `j` of b (b's points mapped into a's
@@ -109,19 +121,28 @@ pub fn overlaps(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> Result<bool> {
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else {
-        return Ok(false);
-    };
-    Ok(overlaps_in_frame(a, b, &f))
+    check_pair(a, pa, b, pb, pbox)?;
+    Ok(overlaps_checked(a, pa, b, pb, pbox))
 }
 
-pub(crate) fn overlaps_in_frame(a: &Shape, b: &Shape, f: &PairFrame) -> bool {
+/// [`overlaps`] for inputs already checked.
+fn overlaps_checked(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> bool {
+    let Some(f) = frame(a, pa, b, pb, pbox, 0.0) else {
+        return false;
+    };
     let m2 = f.margin * f.margin;
-    near_leaf_pairs(a, b, &f.iso, f.margin).any(|(i, j)| {
+    let hit = near_leaf_pairs(a, b, &f.iso, f.margin).any(|(i, j)| {
         let (qa, qb, _) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
         dx * dx + dy * dy < m2
-    })
+    });
+    hit
 }
 
 /// Signed surface distance: centre-line distance minus the sum of half-widths
@@ -134,6 +155,11 @@ pub fn distance(
     pbox: Option<&PeriodicBox>,
 ) -> Result<f64> {
     check_pair(a, pa, b, pb, pbox)?;
+    Ok(distance_checked(a, pa, b, pb, pbox))
+}
+
+/// [`distance`] for inputs already checked.
+fn distance_checked(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> f64 {
     let rel = relative(pa, pb, pbox);
     let iso = Isometry::new([rel.x, rel.y].into(), rel.angle);
     let best = Cell::new(f64::INFINITY);
@@ -147,7 +173,7 @@ pub fn distance(
             best.set(d);
         }
     }
-    Ok(best.get() - a.radius() - b.radius())
+    best.get() - a.radius() - b.radius()
 }
 
 fn aabb_distance(p: &Aabb, q: &Aabb) -> f64 {
@@ -156,15 +182,17 @@ fn aabb_distance(p: &Aabb, q: &Aabb) -> f64 {
     gx.hypot(gy)
 }
 
-/// Errors unless the two pose lists match in length, every pose is finite and the box
-/// (if any) holds the pair; done before any work so a bad row is reported at once.
-fn check_many(
+/// Applies `query` to rows `poses_a[k]`, `poses_b[k]` in parallel, after checking every
+/// input once up front (matching lengths, finite poses, a box that holds the pair), so a
+/// bad row is reported before any work and the per-pair path does no checks.
+fn par_pairs<T: Send>(
     a: &Shape,
     poses_a: &[Pose],
     b: &Shape,
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
-) -> Result<()> {
+    query: impl Fn(&Shape, &Pose, &Shape, &Pose, Option<&PeriodicBox>) -> T + Sync,
+) -> Result<Vec<T>> {
     if poses_a.len() != poses_b.len() {
         return Err(crate::SespError::invalid(
             "poses_b",
@@ -178,10 +206,15 @@ fn check_many(
     for p in poses_b {
         p.check("poses_b")?;
     }
-    match pbox {
-        Some(bx) => bx.check_pair(a, b),
-        None => Ok(()),
+    if let Some(bx) = pbox {
+        bx.check_pair(a, b)?;
     }
+    Ok(poses_a
+        .par_iter()
+        .zip(poses_b.par_iter())
+        .with_min_len(256)
+        .map(|(pa, pb)| query(a, pa, b, pb, pbox))
+        .collect())
 }
 
 /// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]`, in parallel.
@@ -192,13 +225,7 @@ pub fn overlaps_many(
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<bool>> {
-    check_many(a, poses_a, b, poses_b, pbox)?;
-    poses_a
-        .par_iter()
-        .zip(poses_b.par_iter())
-        .with_min_len(256)
-        .map(|(pa, pb)| overlaps(a, pa, b, pb, pbox))
-        .collect()
+    par_pairs(a, poses_a, b, poses_b, pbox, overlaps_checked)
 }
 
 /// Signed surface distances for many pose pairs, in parallel (see [`distance`]).
@@ -209,11 +236,5 @@ pub fn distance_many(
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<f64>> {
-    check_many(a, poses_a, b, poses_b, pbox)?;
-    poses_a
-        .par_iter()
-        .zip(poses_b.par_iter())
-        .with_min_len(256)
-        .map(|(pa, pb)| distance(a, pa, b, pb, pbox))
-        .collect()
+    par_pairs(a, poses_a, b, poses_b, pbox, distance_checked)
 }

@@ -150,12 +150,12 @@ impl Superellipse {
         depth: u32,
         out: &mut Vec<[f64; 2]>,
     ) {
-        const PROBES: [f64; 3] = [0.25, 0.5, 0.75];
         let mid = 0.5 * (a + b);
         let pm = self.point_q1(mid);
         let mut worst = point_segment_distance(pm, pa, pb);
         if worst <= tol {
-            for f in [PROBES[0], PROBES[2]] {
+            // the midpoint passed: probe the quarter points too
+            for f in [0.25, 0.75] {
                 let p = self.point_q1(a + f * (b - a));
                 worst = worst.max(point_segment_distance(p, pa, pb));
             }
