@@ -60,7 +60,7 @@ def best_of(fn, repeat=5):
     return min(times)
 
 
-def run_threads(threads: int, pairs: int) -> None:
+def run_threads(pairs: int) -> None:
     """Child process: time sesp only, with RAYON_NUM_THREADS set by the parent."""
     rng = np.random.default_rng(0)
     for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
@@ -76,7 +76,7 @@ def main() -> None:
     ap.add_argument("--child", type=int, default=0, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        run_threads(args.child, args.pairs)
+        run_threads(args.pairs)
         return
     per = {}
     for threads in (1, 2):

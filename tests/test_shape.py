@@ -32,8 +32,7 @@ def test_circular_arc_area_and_centroid(psi):
     ro, ri = 1 + t / 2, 1 - t / 2
     span = TAU - psi  # the band covers polar angles psi/2..2pi-psi/2, centred on pi
     band_a = span / 2 * (ro**2 - ri**2)
-    band_x = -(2 / 3) * (ro**3 - ri**3) * math.sin(span / 2) / band_a * 1.0
-    band_x *= 1.0
+    band_x = -(2 / 3) * (ro**3 - ri**3) * math.sin(span / 2) / band_a
     r = t / 2
     cap_a = math.pi * r**2 / 2
     # each cap: half disk on the tip at angle psi/2 (and its mirror), bulging along the tangent

@@ -70,7 +70,7 @@ def test_psi_almost_two_pi_is_a_tiny_particle():
     finite_shape(s)
     # a sliver of arc 1e-6 long: essentially a disk of radius t/2
     assert s.area == pytest.approx(math.pi * 0.05**2 + 1e-6 * 0.1, rel=1e-6)
-    assert sesp.overlaps(s, (0, 0, 0), s, (-1 + 0.0999, 1.0, math.pi / 2 * 0)) is False
+    assert sesp.overlaps(s, (0, 0, 0), s, (-1 + 0.0999, 1.0, 0.0)) is False
     assert sesp.overlaps(s, (0, 0, 0), s, (0.0999, 0, 0))
 
 
@@ -122,10 +122,9 @@ def test_huge_coordinates_in_a_periodic_box():
     s = sesp.Shape.sesp(2, math.pi, 0.1)
     box = (10.0, 10.0)
     base = (0.3, 0.2, 0.0)
-    other = np.array([2.08, 0.2, math.pi])  # just touching tip to tip? check against origin
+    other = np.array([2.08, 0.2, math.pi])  # semicircles facing each other, tips 1.78 apart
     ref = sesp.overlaps(s, base, s, other, box=box)
     for shift in (1e6, -1e6 + 3):
-        far = other + [shift * box[0] / 10 * 10, shift, 0]
         far = other + [round(shift) * box[0], round(shift) * box[1], 0]
         assert sesp.overlaps(s, base, s, far, box=box) == ref
         assert sesp.distance(s, base, s, far, box=box) == pytest.approx(
