@@ -6,7 +6,7 @@
 //! pair. When the two centre lines cross, the closest-point normal is undefined; the
 //! contact then takes the minimum translation that un-crosses the two segments.
 
-use super::overlap::{near_leaf_pairs, pair_frame, segment_pair};
+use super::overlap::{near_segment_pairs, pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
@@ -46,7 +46,7 @@ pub fn contacts(
     let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
     // (i, j) -> (depth, point, normal) in a's frame
     let mut hits: HashMap<(u32, u32), Hit> = HashMap::new();
-    for (i, j) in near_leaf_pairs(a, b, &f.iso, m) {
+    for (i, j) in near_segment_pairs(a, b, &f.rel, m) {
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
         let d = dx.hypot(dy);

@@ -4,6 +4,7 @@
 //! frame (for a SeSP, the curve's centre, its "centre of curvature"), `angle` the
 //! rotation of the body frame in radians.
 
+pub mod capsules;
 pub mod contact;
 pub mod overlap;
 pub mod pose;
@@ -11,6 +12,7 @@ pub mod shape;
 pub mod superellipse;
 pub mod union;
 
+pub use capsules::CapsuleTree;
 pub use contact::{contacts, Contact};
 pub use overlap::{distance, distance_many, overlaps, overlaps_many};
 pub use pose::{PeriodicBox, Pose};

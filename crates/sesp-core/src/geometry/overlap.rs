@@ -1,22 +1,22 @@
 //! Overlap and distance between two placed shapes (the narrow phase).
 //!
 //! Body b is moved into a's frame; a bounding-circle test rejects far pairs at once;
-//! otherwise parry's BVHs of the two centre lines are traversed together and parry's
-//! segment–segment closest points decide. Two thick shapes overlap iff their centre
+//! otherwise the two centre lines' capsule hierarchies ([`super::capsules`]) are
+//! traversed together down to segment pairs. Two thick shapes overlap iff their centre
 //! lines come closer than the sum of the half-widths.
 
+use super::capsules::{find_near, min_distance, Rel};
 use super::pose::{relative, PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
-use parry2d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry2d_f64::math::{Isometry, Point};
 use parry2d_f64::query::details::closest_points_segment_segment_with_locations_nD;
 use rayon::prelude::*;
-use std::cell::Cell;
 
 /// A relative placement of b in a's frame, ready for queries.
 pub(crate) struct PairFrame {
     pub iso: Isometry<f64>,
+    pub rel: Rel,
     pub margin: f64,
 }
 
@@ -66,6 +66,7 @@ fn frame(
     }
     Some(PairFrame {
         iso: Isometry::new([rel.x, rel.y].into(), rel.angle),
+        rel: Rel::new(&rel),
         margin: a.radius() + b.radius(),
     })
 }
@@ -98,18 +99,14 @@ pub(crate) fn segment_pair(
     )
 }
 
-/// Leaf pairs of the two BVHs whose boxes come within `margin` of each other.
-pub(crate) fn near_leaf_pairs<'s>(
-    a: &'s Shape,
-    b: &'s Shape,
-    iso: &'s Isometry<f64>,
-    margin: f64,
-) -> impl Iterator<Item = (u32, u32)> + 's {
-    a.bvh().leaf_pairs(b.bvh(), move |na, nb| {
-        na.aabb()
-            .loosened(margin)
-            .intersects(&nb.aabb().transform_by(iso))
-    })
+/// Segment pairs (i of a, j of b) whose centre lines come closer than `margin`.
+pub(crate) fn near_segment_pairs(a: &Shape, b: &Shape, rel: &Rel, margin: f64) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    find_near(a.capsules(), b.capsules(), rel, margin, false, |i, j, _| {
+        out.push((i, j));
+        false
+    });
+    out
 }
 
 /// True iff the two thick shapes intersect (centre-line distance < sum of half-widths).
@@ -136,13 +133,14 @@ fn overlaps_checked(
     let Some(f) = frame(a, pa, b, pb, pbox, 0.0) else {
         return false;
     };
-    let m2 = f.margin * f.margin;
-    let hit = near_leaf_pairs(a, b, &f.iso, f.margin).any(|(i, j)| {
-        let (qa, qb, _) = segment_pair(a, b, &f.iso, i, j);
-        let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
-        dx * dx + dy * dy < m2
-    });
-    hit
+    find_near(
+        a.capsules(),
+        b.capsules(),
+        &f.rel,
+        f.margin,
+        true,
+        |_, _, _| true,
+    )
 }
 
 /// Signed surface distance: centre-line distance minus the sum of half-widths
@@ -160,26 +158,8 @@ pub fn distance(
 
 /// [`distance`] for inputs already checked.
 fn distance_checked(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> f64 {
-    let rel = relative(pa, pb, pbox);
-    let iso = Isometry::new([rel.x, rel.y].into(), rel.angle);
-    let best = Cell::new(f64::INFINITY);
-    let pairs = a.bvh().leaf_pairs(b.bvh(), |na, nb| {
-        aabb_distance(&na.aabb(), &nb.aabb().transform_by(&iso)) < best.get()
-    });
-    for (i, j) in pairs {
-        let (qa, qb, _) = segment_pair(a, b, &iso, i, j);
-        let d = (qb[0] - qa[0]).hypot(qb[1] - qa[1]);
-        if d < best.get() {
-            best.set(d);
-        }
-    }
-    best.get() - a.radius() - b.radius()
-}
-
-fn aabb_distance(p: &Aabb, q: &Aabb) -> f64 {
-    let gx = (q.mins.x - p.maxs.x).max(p.mins.x - q.maxs.x).max(0.0);
-    let gy = (q.mins.y - p.maxs.y).max(p.mins.y - q.maxs.y).max(0.0);
-    gx.hypot(gy)
+    let rel = Rel::new(&relative(pa, pb, pbox));
+    min_distance(a.capsules(), b.capsules(), &rel) - a.radius() - b.radius()
 }
 
 /// Applies `query` to rows `poses_a[k]`, `poses_b[k]` in parallel, after checking every

@@ -1,12 +1,10 @@
 //! A particle shape: a centre line (polyline in the body frame) thickened by a
 //! half-width, i.e. the Minkowski sum of the line with a disk.
 
+use super::capsules::CapsuleTree;
 use super::superellipse::{sesp_centre_line, Superellipse};
 use super::union::{moments, rings, union_boundary, Moments};
 use crate::error::{positive, Result, SespError};
-use parry2d_f64::bounding_volume::Aabb;
-use parry2d_f64::math::Point;
-use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use std::f64::consts::TAU;
 
 /// Default chord tolerance of the adaptive sampling, in units of the curve's half-width.
@@ -53,7 +51,7 @@ pub struct Shape {
     radius: f64,
     /// Segment endpoints in the body frame; a disk has one degenerate segment.
     segments: Vec<[[f64; 2]; 2]>,
-    bvh: Bvh,
+    capsules: CapsuleTree,
     mass: Moments,
     arc_length: f64,
     bounding_radius: f64,
@@ -165,16 +163,7 @@ impl Shape {
                 .collect()
         };
         segments.shrink_to_fit();
-        let aabbs: Vec<Aabb> = segments
-            .iter()
-            .map(|[a, b]| {
-                Aabb::new(
-                    Point::new(a[0].min(b[0]), a[1].min(b[1])),
-                    Point::new(a[0].max(b[0]), a[1].max(b[1])),
-                )
-            })
-            .collect();
-        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+        let capsules = CapsuleTree::new(&segments);
         let mass = moments(&union_boundary(&vertices, closed, radius));
         let arc_length = segments
             .iter()
@@ -191,7 +180,7 @@ impl Shape {
             closed,
             radius,
             segments,
-            bvh,
+            capsules,
             mass,
             arc_length,
             bounding_radius,
@@ -222,9 +211,10 @@ impl Shape {
     pub fn segments(&self) -> &[[[f64; 2]; 2]] {
         &self.segments
     }
-    /// BVH over the segments' (unthickened) bounding boxes; leaf `i` is segment `i`.
-    pub fn bvh(&self) -> &Bvh {
-        &self.bvh
+    /// Bounding-capsule hierarchy over runs of consecutive segments (the narrow phase's
+    /// search structure).
+    pub fn capsules(&self) -> &CapsuleTree {
+        &self.capsules
     }
     /// Exact area of the thick shape (union of the swept disk, self-overlap counted once).
     pub fn area(&self) -> f64 {
