@@ -1,13 +1,15 @@
 """sesp: packings and dispersions of superellipse sector particles.
 
 A Rust engine (``sesp._sesp``) behind a Python API. Start with :class:`Shape`, then
-:func:`overlaps`, :func:`distance` and :func:`contacts`.
+:func:`overlaps`, :func:`distance` and :func:`contacts`; :func:`pairwise` for the
+excluded area and the allowed pair configurations.
 """
 
 from . import errors
 from ._sesp import __version__, num_threads
 from .errors import BoxTooSmallError, InternalError, ParameterError, SespError
 from .overlap import Contacts, contacts, distance, overlaps
+from .pairwise import PairResult, pairwise
 from .shape import DEFAULT_TOLERANCE, Shape
 
 __all__ = [
@@ -15,6 +17,7 @@ __all__ = [
     "BoxTooSmallError",
     "Contacts",
     "InternalError",
+    "PairResult",
     "ParameterError",
     "SespError",
     "Shape",
@@ -24,4 +27,5 @@ __all__ = [
     "errors",
     "num_threads",
     "overlaps",
+    "pairwise",
 ]

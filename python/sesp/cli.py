@@ -1,8 +1,9 @@
 """The ``sesp`` command line.
 
 ``sesp demo`` builds a grid of SeSPs, checks overlaps of random pairs, and writes a
-figure of the shapes with a table of their properties. Later stages (pairwise Monte
-Carlo, dispersions, packings, the whole study) add their own subcommands here.
+figure of the shapes with a table of their properties. ``sesp pair`` runs the pairwise
+Monte Carlo of one shape and writes its samples and excluded area to Parquet. Later
+stages (dispersions, packings, the whole study) add their own subcommands here.
 """
 
 from __future__ import annotations
@@ -89,6 +90,34 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _pair(args: argparse.Namespace) -> int:
+    from . import _convert
+    from .pairwise import count, pairwise
+    from .shape import Shape
+
+    shape = Shape.sesp(
+        _convert.real("n", args.n),
+        _convert.angle("psi", args.psi),
+        args.thickness,
+        tolerance=args.tolerance,
+    )
+    r = pairwise(
+        shape,
+        count("samples", args.samples),
+        seed=args.seed,
+        keep=args.keep,
+        sampler=args.sampler,
+        half_width=args.half_width,
+        progress=not args.quiet,
+    )
+    line = r.summary()
+    if args.out:
+        path = r.write_parquet(args.out)
+        line += f" -> {path}"
+    print(line)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sesp`` command."""
     p = argparse.ArgumentParser(prog="sesp", description="Packings and dispersions of SeSPs.")
@@ -100,6 +129,27 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--pairs", type=int, default=200_000, help="random pairs per shape")
     d.add_argument("--seed", type=int, default=0)
     d.set_defaults(func=_demo)
+
+    q = sub.add_parser(
+        "pair",
+        help="pairwise Monte Carlo: excluded area and allowed pair configurations",
+        description="Fix one SeSP, place a second at random, record overlaps. Prints "
+        "A_ex with its error; --out writes the kept samples and the run's metadata.",
+    )
+    q.add_argument("--n", type=float, required=True, help="superellipse exponent (m = n)")
+    q.add_argument(
+        "--psi", required=True, help="aperture: radians ('3.14', '1.5rad', 'pi/2') or '180deg'"
+    )
+    q.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
+    q.add_argument("--tolerance", type=float, default=None, help="centre-line chord tolerance")
+    q.add_argument("--samples", default="1e6", help="placements, e.g. 1e6 (default)")
+    q.add_argument("--seed", type=int, default=0)
+    q.add_argument("--keep", choices=["allowed", "all", "none"], default="allowed")
+    q.add_argument("--sampler", choices=["random", "stratified"], default="random")
+    q.add_argument("--half-width", type=float, default=None, help="h of the square [-h, h]^2")
+    q.add_argument("--out", default=None, help="Parquet file for samples + metadata")
+    q.add_argument("--quiet", action="store_true", help="no progress bar")
+    q.set_defaults(func=_pair)
     return p
 
 

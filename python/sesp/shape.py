@@ -138,6 +138,41 @@ class Shape:
         """The constructor's parameters (``kind`` plus its numbers)."""
         return dict(self._native.params)
 
+    def to_dict(self) -> dict:
+        """Everything needed to rebuild this shape with :meth:`from_dict` (JSON-ready):
+        what files carry as provenance."""
+        p = self.params
+        if p["kind"] == "polyline":
+            p["vertices"] = self.vertices.tolist()
+            p["closed"] = self.closed
+        return p
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Shape:
+        """The shape :meth:`to_dict` described."""
+        d = dict(d)
+        kind = d.pop("kind", None)
+        t = d.get("thickness")
+        if kind == "sesp":
+            return cls.sesp(
+                d["n"], d["psi"], t, d.get("m"), d.get("aspect", 1.0), d.get("tolerance")
+            )
+        if kind == "disk":
+            return cls.disk(t / 2)
+        if kind == "rod":
+            return cls.rod(d["length"], t)
+        if kind == "polyline":
+            return cls.polyline(d["vertices"], t, d.get("closed", False))
+        raise ParameterError(
+            f"kind = {kind!r} is not a shape kind: one of 'sesp', 'disk', 'rod', 'polyline'"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Shape) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(repr(sorted(self.params.items())))
+
     def outline(self, max_step: float = math.pi / 64) -> list[np.ndarray]:
         """Boundary rings of the thick shape as (k, 2) arrays: outer boundaries
         counter-clockwise, holes clockwise; arcs drawn at ``max_step`` radians per chord."""

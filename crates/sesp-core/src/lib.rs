@@ -5,12 +5,14 @@
 //! crate holds the physics of every stage and knows nothing of Python.
 //!
 //! - [`geometry`]: shapes, poses, periodic boxes, overlap, distance and contacts.
+//! - [`sampling`]: random placements: pairwise Monte Carlo, reproducible streams.
 //! - [`error`]: the one error type.
 
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod geometry;
+pub mod sampling;
 
 pub use error::{Result, SespError};
 pub use geometry::{PeriodicBox, Pose, Shape};

@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 use sesp_core::geometry::{self, PeriodicBox, Pose, Shape, ShapeKind};
+use sesp_core::sampling::{self, Keep, PairwiseSpec, Sampler};
 use sesp_core::SespError;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
@@ -350,6 +351,89 @@ fn contacts<'py>(
     ))
 }
 
+/// Runs `work` without the GIL, handing it a monitor that, between batches, re-takes the
+/// GIL to honour Ctrl-C and to call `progress(done, total)`. A Python error from either
+/// stops the work and is what gets raised.
+fn watched<T: Send>(
+    py: Python<'_>,
+    progress: Option<Py<PyAny>>,
+    work: impl FnOnce(&mut dyn sampling::streams::Monitor) -> Result<T, SespError> + Send,
+) -> PyResult<T> {
+    let mut failure: Option<PyErr> = None;
+    let result = guarded(py, || {
+        let mut monitor = |done: u64, total: u64| {
+            Python::attach(|py| {
+                let step = py.check_signals().and_then(|_| match &progress {
+                    Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
+                    None => Ok(()),
+                });
+                match step {
+                    Ok(()) => true,
+                    Err(e) => {
+                        failure = Some(e);
+                        false
+                    }
+                }
+            })
+        };
+        work(&mut monitor)
+    });
+    match failure {
+        Some(e) => Err(e),
+        None => result,
+    }
+}
+
+/// Pairwise Monte Carlo of b around a (see `sesp.pairwise`); returns a dict of counts,
+/// histograms and the kept samples as arrays.
+#[pyfunction]
+#[pyo3(signature = (a, b, samples, seed=0, half_width=None, keep="allowed", sampler="random", progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn pairwise<'py>(
+    py: Python<'py>,
+    a: &PyShape,
+    b: &PyShape,
+    samples: u64,
+    seed: u64,
+    half_width: Option<f64>,
+    keep: &str,
+    sampler: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let spec = PairwiseSpec {
+        samples,
+        seed,
+        half_width,
+        keep: keep.parse::<Keep>().map_err(|e| to_py(py, e))?,
+        sampler: sampler.parse::<Sampler>().map_err(|e| to_py(py, e))?,
+    };
+    let (sa, sb) = (a.inner.clone(), b.inner.clone());
+    let r = watched(py, progress, move |m| {
+        sampling::pairwise(&sa, &sb, &spec, m)
+    })?;
+    let counts = |c: &[[u64; 2]]| Array2::from_shape_fn((c.len(), 2), |(i, j)| c[i][j]);
+    let d = PyDict::new(py);
+    d.set_item("samples", r.samples)?;
+    d.set_item("overlaps", r.overlaps)?;
+    d.set_item("half_width", r.half_width)?;
+    d.set_item("reach", r.reach)?;
+    d.set_item("square_area", r.square_area())?;
+    d.set_item("excluded_area", r.excluded_area())?;
+    d.set_item("excluded_area_stderr", r.excluded_area_stderr())?;
+    d.set_item("chunk_size", sampling::pairwise::CHUNK)?;
+    d.set_item("angle_counts", counts(&r.angle_counts).into_pyarray(py))?;
+    d.set_item("radius_counts", counts(&r.radius_counts).into_pyarray(py))?;
+    d.set_item(
+        "chunk_overlaps",
+        Array1::from_vec(r.chunk_overlaps).into_pyarray(py),
+    )?;
+    d.set_item("x", Array1::from_vec(r.x).into_pyarray(py))?;
+    d.set_item("y", Array1::from_vec(r.y).into_pyarray(py))?;
+    d.set_item("dtheta", Array1::from_vec(r.dtheta).into_pyarray(py))?;
+    d.set_item("overlap", Array1::from_vec(r.overlap).into_pyarray(py))?;
+    Ok(d)
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -362,6 +446,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(overlaps_many, m)?)?;
     m.add_function(wrap_pyfunction!(distance_many, m)?)?;
     m.add_function(wrap_pyfunction!(contacts, m)?)?;
+    m.add_function(wrap_pyfunction!(pairwise, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -130,14 +130,23 @@ fn overlaps_checked(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> bool {
-    let Some(f) = frame(a, pa, b, pb, pbox, 0.0) else {
+    overlaps_relative(a, b, &relative(pa, pb, pbox))
+}
+
+/// Overlap of b placed at `rel` in a's frame (b's origin and angle relative to a's):
+/// the pair Monte Carlo's inner test, with no pose arithmetic left to do.
+#[inline]
+pub fn overlaps_relative(a: &Shape, b: &Shape, rel: &Pose) -> bool {
+    let reach = a.bounding_radius() + b.bounding_radius();
+    if rel.x * rel.x + rel.y * rel.y >= reach * reach {
         return false;
-    };
+    }
+    let margin = a.radius() + b.radius();
     find_near(
         a.capsules(),
         b.capsules(),
-        &f.rel,
-        f.margin,
+        &Rel::new(rel),
+        margin,
         true,
         |_, _, _| true,
     )
