@@ -2,12 +2,15 @@
 
 A Rust engine (``sesp._sesp``) behind a Python API. Start with :class:`Shape`, then
 :func:`overlaps`, :func:`distance` and :func:`contacts`; :func:`pairwise` for the
-excluded area and the allowed pair configurations.
+excluded area and the allowed pair configurations; :func:`disperse` for random
+sequential addition, which returns a :class:`Configuration`.
 """
 
 from . import errors
 from ._sesp import __version__, num_threads
-from .errors import BoxTooSmallError, InternalError, ParameterError, SespError
+from .configuration import Configuration
+from .dispersion import disperse
+from .errors import BoxTooSmallError, InternalError, Interrupted, ParameterError, SespError
 from .overlap import Contacts, contacts, distance, overlaps
 from .pairwise import PairResult, pairwise
 from .shape import DEFAULT_TOLERANCE, Shape
@@ -15,14 +18,17 @@ from .shape import DEFAULT_TOLERANCE, Shape
 __all__ = [
     "DEFAULT_TOLERANCE",
     "BoxTooSmallError",
+    "Configuration",
     "Contacts",
     "InternalError",
+    "Interrupted",
     "PairResult",
     "ParameterError",
     "SespError",
     "Shape",
     "__version__",
     "contacts",
+    "disperse",
     "distance",
     "errors",
     "num_threads",

@@ -2,7 +2,9 @@
 
 ``progress`` arguments mean the same everywhere: ``None`` shows a bar when the run is
 long (the caller says what long is), ``True``/``False`` force it, a callable receives
-``(done, total)`` from the engine between batches of work.
+``(done, total)`` from the engine between batches of work. The engine itself calls
+``(done, total, value)``, ``value`` being the method's running estimate (``label``
+names it on the bar); ``total`` 0 means the end is not known in advance.
 """
 
 from __future__ import annotations
@@ -12,16 +14,26 @@ from collections.abc import Callable, Iterator
 
 from .errors import ParameterError
 
-Callback = Callable[[int, int], object]
+Callback = Callable[[int, int, float], object]
 
 
 @contextlib.contextmanager
 def progress_callback(
-    progress: object, total: int, long_run: bool, desc: str, unit: str
+    progress: object,
+    total: int,
+    long_run: bool,
+    desc: str,
+    unit: str,
+    label: str = "",
 ) -> Iterator[Callback | None]:
     """The callback to hand the engine for ``progress`` (None when nothing watches)."""
     if callable(progress):
-        yield progress  # type: ignore[misc]
+        user = progress
+
+        def forward(done: int, total: int, _value: float) -> None:
+            user(done, total)
+
+        yield forward
         return
     if progress is None:
         progress = long_run
@@ -34,10 +46,12 @@ def progress_callback(
         return
     from tqdm.auto import tqdm
 
-    bar = tqdm(total=total, desc=desc, unit=unit, unit_scale=True, dynamic_ncols=True)
+    bar = tqdm(total=total or None, desc=desc, unit=unit, unit_scale=True, dynamic_ncols=True)
 
-    def update(done: int, _total: int) -> None:
+    def update(done: int, _total: int, value: float) -> None:
         bar.update(done - bar.n)
+        if label:
+            bar.set_postfix_str(f"{label}={value:.5g}", refresh=False)
 
     try:
         yield update

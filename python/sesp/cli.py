@@ -118,6 +118,58 @@ def _pair(args: argparse.Namespace) -> int:
     return 0
 
 
+def _disperse(args: argparse.Namespace) -> int:
+    from . import _convert
+    from .dispersion import disperse
+    from .errors import Interrupted
+    from .pairwise import count
+    from .shape import Shape
+
+    shape = Shape.sesp(
+        _convert.real("n", args.n),
+        _convert.angle("psi", args.psi),
+        args.thickness,
+        tolerance=args.tolerance,
+    )
+    box = args.box if len(args.box) == 2 else args.box[0]
+    try:
+        conf = disperse(
+            shape,
+            box,
+            target_fraction=args.target,
+            max_failures=count("max_failures", args.max_failures),
+            max_attempts=None
+            if args.max_attempts is None
+            else count("max_attempts", args.max_attempts),
+            seed=args.seed,
+            progress=not args.quiet,
+        )
+    except Interrupted as stop:
+        conf = stop.partial
+        print("sesp: interrupted; keeping what was placed", file=sys.stderr)
+    p = conf.provenance
+    line = (
+        f"N = {conf.n}, φ = {conf.packing_fraction:.5f}, stopped: {conf.stop_reason} after "
+        f"{conf.attempts:,} attempts ({p['seconds']:.2f} s, "
+        f"{p['seconds'] / max(conf.attempts, 1) * 1e6:.2f} µs/attempt) for {shape!r} in a "
+        f"{conf.box[0]:g} x {conf.box[1]:g} box"
+    )
+    if args.out:
+        line += f" -> {conf.write_parquet(args.out)}"
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        ax = conf.plot()
+        ax.figure.savefig(args.plot, dpi=150)
+        plt.close(ax.figure)
+        line += f", {args.plot}"
+    print(line)
+    return 130 if conf.stop_reason == "interrupted" else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sesp`` command."""
     p = argparse.ArgumentParser(prog="sesp", description="Packings and dispersions of SeSPs.")
@@ -150,6 +202,27 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--out", default=None, help="Parquet file for samples + metadata")
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=_pair)
+
+    r = sub.add_parser(
+        "disperse",
+        help="random sequential addition of one SeSP shape in a periodic box",
+        description="Place SeSPs at random, keeping each that overlaps nothing, until "
+        "the target fraction, saturation (--max-failures rejections in a row) or the "
+        "attempt budget. Ctrl-C keeps what was placed.",
+    )
+    r.add_argument("--n", type=float, required=True, help="superellipse exponent (m = n)")
+    r.add_argument("--psi", required=True, help="aperture: radians or e.g. '180deg'")
+    r.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
+    r.add_argument("--tolerance", type=float, default=None, help="centre-line chord tolerance")
+    r.add_argument("--box", type=float, nargs="+", required=True, help="L or Lx Ly")
+    r.add_argument("--target", type=float, default=None, help="target packing fraction")
+    r.add_argument("--max-failures", default="1e5", help="consecutive rejections (1e5)")
+    r.add_argument("--max-attempts", default=None, help="attempt budget (none)")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--out", default=None, help="Parquet file for the configuration")
+    r.add_argument("--plot", default=None, help="PNG of the configuration")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_disperse)
     return p
 
 

@@ -19,3 +19,13 @@ class BoxTooSmallError(ParameterError):
 
 class InternalError(SespError, RuntimeError):
     """The engine failed unexpectedly; this is a bug, please report it."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a method that keeps what it finished; ``partial`` holds it (e.g. the
+    :class:`~sesp.Configuration` placed so far). A ``KeyboardInterrupt``, so a bare
+    Ctrl-C still ends a script."""
+
+    def __init__(self, message: str, partial: object = None):
+        super().__init__(message)
+        self.partial = partial

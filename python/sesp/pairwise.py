@@ -321,7 +321,7 @@ def pairwise(
             raise ParameterError(f"half_width = {half_width!r} must be a real number or None")
         half_width = float(half_width)
     t0 = time.perf_counter()
-    with progress_callback(progress, n, n >= 5_000_000, "pairwise", "samples") as cb:
+    with progress_callback(progress, n, n >= 5_000_000, "pairwise", "samples", "A_ex") as cb:
         raw = _sesp.pairwise(shape._native, other._native, n, seed, half_width, keep, sampler, cb)
     seconds = time.perf_counter() - t0
     return PairResult(raw, shape, other, seed, keep, sampler, seconds)

@@ -352,19 +352,20 @@ fn contacts<'py>(
 }
 
 /// Runs `work` without the GIL, handing it a monitor that, between batches, re-takes the
-/// GIL to honour Ctrl-C and to call `progress(done, total)`. A Python error from either
-/// stops the work and is what gets raised.
-fn watched<T: Send>(
+/// GIL to honour Ctrl-C and to call `progress(done, total, value)`. A Python error from
+/// either stops the work; it is returned beside the work's own result, so a method that
+/// keeps what it finished (a dispersion) can hand that back with the error.
+fn watched_keep<T: Send>(
     py: Python<'_>,
     progress: Option<Py<PyAny>>,
     work: impl FnOnce(&mut dyn sampling::streams::Monitor) -> Result<T, SespError> + Send,
-) -> PyResult<T> {
+) -> (PyResult<T>, Option<PyErr>) {
     let mut failure: Option<PyErr> = None;
     let result = guarded(py, || {
-        let mut monitor = |done: u64, total: u64| {
+        let mut monitor = |done: u64, total: u64, value: f64| {
             Python::attach(|py| {
                 let step = py.check_signals().and_then(|_| match &progress {
-                    Some(cb) => cb.call1(py, (done, total)).map(|_| ()),
+                    Some(cb) => cb.call1(py, (done, total, value)).map(|_| ()),
                     None => Ok(()),
                 });
                 match step {
@@ -378,9 +379,18 @@ fn watched<T: Send>(
         };
         work(&mut monitor)
     });
-    match failure {
-        Some(e) => Err(e),
-        None => result,
+    (result, failure)
+}
+
+/// [`watched_keep`] for methods that keep nothing when stopped: the Python error wins.
+fn watched<T: Send>(
+    py: Python<'_>,
+    progress: Option<Py<PyAny>>,
+    work: impl FnOnce(&mut dyn sampling::streams::Monitor) -> Result<T, SespError> + Send,
+) -> PyResult<T> {
+    match watched_keep(py, progress, work) {
+        (_, Some(e)) => Err(e),
+        (result, None) => result,
     }
 }
 
@@ -434,6 +444,49 @@ fn pairwise<'py>(
     Ok(d)
 }
 
+/// Random sequential addition (see `sesp.disperse`): a dict of poses (N, 3), species
+/// (N,), attempts, reason, fraction, and `failure`: the Python exception (Ctrl-C or one
+/// raised by `progress`) that stopped the run, or None; what was placed is kept either way.
+#[pyfunction]
+#[pyo3(signature = (shapes, r#box, target_fraction=None, max_failures=100_000, max_attempts=None, seed=0, counts=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn disperse<'py>(
+    py: Python<'py>,
+    shapes: Vec<PyRef<'py, PyShape>>,
+    r#box: (f64, f64),
+    target_fraction: Option<f64>,
+    max_failures: u64,
+    max_attempts: Option<u64>,
+    seed: u64,
+    counts: Option<Vec<u64>>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let owned: Vec<Arc<Shape>> = shapes.iter().map(|s| s.inner.clone()).collect();
+    let spec = sampling::RsaSpec {
+        target_fraction,
+        max_failures,
+        max_attempts,
+        seed,
+        counts,
+    };
+    let (result, failure) =
+        watched_keep(py, progress, move |m| sampling::rsa(&owned, &bx, &spec, m));
+    let r = result?;
+    let poses = Array2::from_shape_fn((r.poses.len(), 3), |(i, j)| {
+        let p = &r.poses[i];
+        [p.x, p.y, p.angle][j]
+    });
+    let d = PyDict::new(py);
+    d.set_item("poses", poses.into_pyarray(py))?;
+    d.set_item("species", Array1::from_vec(r.species).into_pyarray(py))?;
+    d.set_item("attempts", r.attempts)?;
+    d.set_item("reason", r.reason.as_str())?;
+    d.set_item("fraction", r.fraction)?;
+    d.set_item("failure", failure.map(|e| e.into_value(py)))?;
+    Ok(d)
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -447,6 +500,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distance_many, m)?)?;
     m.add_function(wrap_pyfunction!(contacts, m)?)?;
     m.add_function(wrap_pyfunction!(pairwise, m)?)?;
+    m.add_function(wrap_pyfunction!(disperse, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -5,6 +5,7 @@
 //! rotation of the body frame in radians.
 
 pub mod capsules;
+pub mod cells;
 pub mod contact;
 pub mod overlap;
 pub mod pose;

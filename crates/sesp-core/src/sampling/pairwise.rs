@@ -179,7 +179,8 @@ struct ChunkOut {
 }
 
 /// Runs the pairwise Monte Carlo of b around a; `monitor` hears `(placements done,
-/// total)` between batches of chunks and can stop the run.
+/// total, A_ex so far)` between batches of chunks and can stop the run, which then
+/// returns [`SespError::Interrupted`].
 pub fn pairwise(
     a: &Shape,
     b: &Shape,
@@ -261,7 +262,8 @@ pub fn pairwise(
         }
         start = end;
         let done = (start * CHUNK).min(spec.samples);
-        if !monitor.update(done, spec.samples) {
+        let estimate = out.square_area() * out.overlaps as f64 / done as f64;
+        if !monitor.update(done, spec.samples, estimate) {
             return Err(SespError::Interrupted);
         }
     }
@@ -418,7 +420,7 @@ mod tests {
     fn a_monitor_can_stop_the_run() {
         let a = Shape::disk(0.5).unwrap();
         let mut calls = 0;
-        let mut stop = |_: u64, _: u64| {
+        let mut stop = |_: u64, _: u64, _: f64| {
             calls += 1;
             false
         };

@@ -17,15 +17,17 @@ pub fn stream(seed: u64, index: u64) -> ChaCha8Rng {
 }
 
 /// Something that watches long work: told how much is done, it answers whether to go on
-/// (false stops the run, which then returns [`crate::SespError::Interrupted`]).
+/// (false stops the run; each method documents what it then returns).
 pub trait Monitor {
-    /// `done` of `total` units finished; return false to stop.
-    fn update(&mut self, done: u64, total: u64) -> bool;
+    /// `done` of `total` units finished (`total` 0 when unknown), with the method's
+    /// running estimate `value` (pairwise: A_ex; dispersion: packing fraction); return
+    /// false to stop.
+    fn update(&mut self, done: u64, total: u64, value: f64) -> bool;
 }
 
-impl<F: FnMut(u64, u64) -> bool> Monitor for F {
-    fn update(&mut self, done: u64, total: u64) -> bool {
-        self(done, total)
+impl<F: FnMut(u64, u64, f64) -> bool> Monitor for F {
+    fn update(&mut self, done: u64, total: u64, value: f64) -> bool {
+        self(done, total, value)
     }
 }
 
@@ -33,7 +35,7 @@ impl<F: FnMut(u64, u64) -> bool> Monitor for F {
 pub struct Unwatched;
 
 impl Monitor for Unwatched {
-    fn update(&mut self, _: u64, _: u64) -> bool {
+    fn update(&mut self, _: u64, _: u64, _: f64) -> bool {
         true
     }
 }
