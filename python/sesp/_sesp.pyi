@@ -1,5 +1,8 @@
 """Type stubs of the native module (crates/sesp-py). Use the wrappers in `sesp`."""
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -71,3 +74,23 @@ def contacts(
     npt.NDArray[np.int64],
 ]: ...
 def num_threads() -> int: ...
+def pairwise(
+    a: NativeShape,
+    b: NativeShape,
+    samples: int,
+    seed: int = 0,
+    half_width: float | None = None,
+    keep: str = "allowed",
+    sampler: str = "random",
+    progress: Callable[[int, int, float], object] | None = None,
+) -> dict[str, Any]: ...
+def disperse(
+    shapes: list[NativeShape],
+    box: tuple[float, float],
+    target_fraction: float | None = None,
+    max_failures: int = 100_000,
+    max_attempts: int | None = None,
+    seed: int = 0,
+    counts: list[int] | None = None,
+    progress: Callable[[int, int, float], object] | None = None,
+) -> dict[str, Any]: ...
