@@ -3,10 +3,11 @@
 A Rust engine (``sesp._sesp``) behind a Python API. Start with :class:`Shape`, then
 :func:`overlaps`, :func:`distance` and :func:`contacts`; :func:`pairwise` for the
 excluded area and the allowed pair configurations; :func:`disperse` for random
-sequential addition, which returns a :class:`Configuration`.
+sequential addition, which returns a :class:`Configuration`; :mod:`sesp.analysis`
+(g(r), SODA tables and maps) and :mod:`sesp.plot` for the paper's figures.
 """
 
-from . import errors
+from . import analysis, errors, plot
 from ._sesp import __version__, num_threads
 from .configuration import Configuration
 from .dispersion import disperse
@@ -27,11 +28,13 @@ __all__ = [
     "SespError",
     "Shape",
     "__version__",
+    "analysis",
     "contacts",
     "disperse",
     "distance",
     "errors",
     "num_threads",
     "overlaps",
+    "plot",
     "pairwise",
 ]

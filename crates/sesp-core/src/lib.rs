@@ -6,10 +6,12 @@
 //!
 //! - [`geometry`]: shapes, poses, periodic boxes, overlap, distance and contacts.
 //! - [`sampling`]: random placements: pairwise Monte Carlo, reproducible streams.
+//! - [`analysis`]: g(r), SODA tables and maps (the hot loops; normalising is Python's).
 //! - [`error`]: the one error type.
 
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod error;
 pub mod geometry;
 pub mod sampling;

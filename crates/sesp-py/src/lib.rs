@@ -2,11 +2,14 @@
 //! It holds no physics; every computation is a call into the core.
 
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
+use sesp_core::analysis;
 use sesp_core::geometry::{self, PeriodicBox, Pose, Shape, ShapeKind};
 use sesp_core::sampling::{self, Keep, PairwiseSpec, Sampler};
 use sesp_core::SespError;
@@ -487,6 +490,81 @@ fn disperse<'py>(
     Ok(d)
 }
 
+/// Ordered-pair counts by origin distance over [0, r_max) (g(r)'s numerator).
+#[pyfunction]
+fn distance_histogram<'py>(
+    py: Python<'py>,
+    poses: PyReadonlyArray2<'py, f64>,
+    r#box: (f64, f64),
+    r_max: f64,
+    bins: usize,
+) -> PyResult<Bound<'py, PyArray1<u64>>> {
+    let p = self::poses(py, "poses", &poses)?;
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let h = guarded(py, move || {
+        analysis::distance_histogram(&p, &bx, r_max, bins)
+    })?;
+    Ok(Array1::from_vec(h).into_pyarray(py))
+}
+
+/// SODA table of a configuration: dict of i, j, x, y, dtheta arrays.
+#[pyfunction]
+fn soda<'py>(
+    py: Python<'py>,
+    poses: PyReadonlyArray2<'py, f64>,
+    r#box: (f64, f64),
+    r_max: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = self::poses(py, "poses", &poses)?;
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let s = guarded(py, move || analysis::soda(&p, &bx, r_max))?;
+    let d = PyDict::new(py);
+    d.set_item("i", Array1::from_vec(s.i).into_pyarray(py))?;
+    d.set_item("j", Array1::from_vec(s.j).into_pyarray(py))?;
+    d.set_item("x", Array1::from_vec(s.x).into_pyarray(py))?;
+    d.set_item("y", Array1::from_vec(s.y).into_pyarray(py))?;
+    d.set_item("dtheta", Array1::from_vec(s.dtheta).into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Per-pixel (count, Σcos Δθ, Σsin Δθ) of SODA points within `radius`, each (ny, nx).
+#[pyfunction]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
+fn soda_maps<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    dtheta: PyReadonlyArray1<'py, f64>,
+    extent: [f64; 4],
+    nx: usize,
+    ny: usize,
+    radius: f64,
+) -> PyResult<(
+    Bound<'py, PyArray2<u32>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+)> {
+    let (x, y, t) = (
+        x.as_array().to_vec(),
+        y.as_array().to_vec(),
+        dtheta.as_array().to_vec(),
+    );
+    let m = guarded(py, move || {
+        analysis::soda_maps(&x, &y, &t, extent, nx, ny, radius)
+    })?;
+    let shape = (m.shape.1, m.shape.0);
+    Ok((
+        pixels(shape, m.count).into_pyarray(py),
+        pixels(shape, m.cos).into_pyarray(py),
+        pixels(shape, m.sin).into_pyarray(py),
+    ))
+}
+
+/// A row-major (rows, columns) image from the core's flat pixel vector.
+fn pixels<T>(shape: (usize, usize), v: Vec<T>) -> Array2<T> {
+    Array2::from_shape_vec(shape, v).expect("the core returns rows × columns pixels")
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -501,6 +579,9 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(contacts, m)?)?;
     m.add_function(wrap_pyfunction!(pairwise, m)?)?;
     m.add_function(wrap_pyfunction!(disperse, m)?)?;
+    m.add_function(wrap_pyfunction!(distance_histogram, m)?)?;
+    m.add_function(wrap_pyfunction!(soda, m)?)?;
+    m.add_function(wrap_pyfunction!(soda_maps, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
