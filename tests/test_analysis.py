@@ -169,3 +169,37 @@ def test_figures_render(tmp_path, disks):
     ax.figure.savefig(tmp_path / "gofr.png")
     plt.close("all")
     assert all((tmp_path / f).stat().st_size > 5000 for f in ("soda.png", "maps.png", "gofr.png"))
+
+
+THREADS = """
+import hashlib, math, sesp
+from sesp import analysis
+c = sesp.disperse(sesp.Shape.sesp(2, math.pi, 0.1), 30, max_failures=3000, seed=1,
+                  progress=False)
+t = analysis.soda(c, 3.0)
+m = analysis.orientation_map(t, pixels=64)
+h = hashlib.sha256()
+for col in ("i", "j", "x", "y", "dtheta"):
+    h.update(t[col].to_numpy().tobytes())
+h.update(m.values.tobytes())
+h.update(analysis.gofr(c, 10, 50)["g"].to_numpy().tobytes())
+print(sesp.num_threads(), h.hexdigest())
+"""
+
+
+def test_same_output_on_one_and_two_threads():
+    import os
+    import subprocess
+    import sys
+
+    out = []
+    for n in ("1", "2"):
+        res = subprocess.run(
+            [sys.executable, "-c", THREADS],
+            capture_output=True,
+            text=True,
+            check=True,
+            env=dict(os.environ, RAYON_NUM_THREADS=n),
+        )
+        out.append(res.stdout.split())
+    assert [o[0] for o in out] == ["1", "2"] and out[0][1] == out[1][1]

@@ -94,3 +94,18 @@ def disperse(
     counts: list[int] | None = None,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
+def distance_histogram(
+    poses: npt.NDArray[np.float64], box: tuple[float, float], r_max: float, bins: int
+) -> npt.NDArray[np.uint64]: ...
+def soda(
+    poses: npt.NDArray[np.float64], box: tuple[float, float], r_max: float
+) -> dict[str, npt.NDArray[Any]]: ...
+def soda_maps(
+    x: npt.NDArray[np.float64],
+    y: npt.NDArray[np.float64],
+    dtheta: npt.NDArray[np.float64],
+    extent: list[float],
+    nx: int,
+    ny: int,
+    radius: float,
+) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
