@@ -7,7 +7,7 @@ sequential addition, which returns a :class:`Configuration`; :mod:`sesp.analysis
 (g(r), SODA tables and maps) and :mod:`sesp.plot` for the paper's figures.
 """
 
-from . import analysis, errors, plot
+from . import analysis, errors, plot, rigidity
 from ._sesp import __version__, num_threads
 from .configuration import Configuration
 from .dispersion import disperse
@@ -36,5 +36,6 @@ __all__ = [
     "num_threads",
     "overlaps",
     "plot",
+    "rigidity",
     "pairwise",
 ]

@@ -7,6 +7,7 @@
 //! - [`geometry`]: shapes, poses, periodic boxes, overlap, distance and contacts.
 //! - [`sampling`]: random placements: pairwise Monte Carlo, reproducible streams.
 //! - [`analysis`]: g(r), SODA tables and maps (the hot loops; normalising is Python's).
+//! - [`rigidity`]: the (k, l) pebble game and rigid clusters.
 //! - [`error`]: the one error type.
 
 #![warn(missing_docs)]
@@ -14,6 +15,7 @@
 pub mod analysis;
 pub mod error;
 pub mod geometry;
+pub mod rigidity;
 pub mod sampling;
 
 pub use error::{Result, SespError};

@@ -565,6 +565,64 @@ fn pixels<T>(shape: (usize, usize), v: Vec<T>) -> Array2<T> {
     Array2::from_shape_vec(shape, v).expect("the core returns rows × columns pixels")
 }
 
+/// The (k, l) pebble game (see `sesp.rigidity.pebble_game`): dict of independent,
+/// floppy_modes, bar_cluster, body_cluster, cluster_sizes.
+#[pyfunction]
+fn pebble_game<'py>(
+    py: Python<'py>,
+    n_bodies: usize,
+    bars: PyReadonlyArray2<'py, i64>,
+    k: u32,
+    l: u32,
+) -> PyResult<Bound<'py, PyDict>> {
+    let shape = bars.shape();
+    if shape[1] != 2 {
+        return Err(param(
+            py,
+            "bars",
+            format!("array of shape {shape:?}"),
+            "an (E, 2) integer array of body indices",
+        ));
+    }
+    let mut list = Vec::with_capacity(shape[0]);
+    for (e, row) in bars.as_array().rows().into_iter().enumerate() {
+        let ok = |v: i64| u32::try_from(v).ok();
+        match (ok(row[0]), ok(row[1])) {
+            (Some(a), Some(b)) => list.push([a, b]),
+            _ => {
+                return Err(param(
+                    py,
+                    "bars",
+                    format!("row {e}: [{}, {}]", row[0], row[1]),
+                    &format!("body indices in [0, {n_bodies})"),
+                ))
+            }
+        }
+    }
+    let r = guarded(py, move || {
+        sesp_core::rigidity::pebble_game(n_bodies, &list, k, l)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "independent",
+        Array1::from_vec(r.independent).into_pyarray(py),
+    )?;
+    d.set_item("floppy_modes", r.floppy_modes)?;
+    d.set_item(
+        "bar_cluster",
+        Array1::from_vec(r.bar_cluster).into_pyarray(py),
+    )?;
+    d.set_item(
+        "body_cluster",
+        Array1::from_vec(r.body_cluster).into_pyarray(py),
+    )?;
+    d.set_item(
+        "cluster_sizes",
+        Array1::from_vec(r.cluster_sizes).into_pyarray(py),
+    )?;
+    Ok(d)
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -582,6 +640,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distance_histogram, m)?)?;
     m.add_function(wrap_pyfunction!(soda, m)?)?;
     m.add_function(wrap_pyfunction!(soda_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(pebble_game, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

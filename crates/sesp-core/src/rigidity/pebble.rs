@@ -1,0 +1,471 @@
+//! The (k, l) pebble game on multigraphs (Jacobs & Hendrickson 1997; Lee & Streinu 2008).
+//!
+//! Every vertex starts with k pebbles. An edge (u, v) is independent iff l + 1 pebbles
+//! can be gathered on u and v together; it is then covered by one of them and directed
+//! out of the vertex whose pebble covers it. Pebbles are gathered by searching the
+//! directed graph for a free pebble and reversing the path to it. For 0 ≤ l < 2k the
+//! independent edges form the bases of the (k, l)-sparsity matroid: (2, 3) is Laman's
+//! count for generic bar-joint frameworks in the plane, (3, 3) Tay's for body-bar ones.
+//!
+//! Rigid clusters are the maximal tight subgraphs (|E| = k|V| − l with at least one
+//! edge). With l pebbles pinned on the two ends of an independent edge (l + 1 cannot be
+//! gathered when the edge lies in a tight set), a vertex belongs to the edge's cluster
+//! iff no free pebble can be drawn to it (Jacobs & Hendrickson's test); the search grows
+//! outward from the edge through vertices that pass it. For l ≤ k two tight sets that
+//! share a vertex are tight together, so clusters are vertex-disjoint: then they are
+//! tracked while edges are inserted (Lee & Streinu's component game), which rejects an
+//! edge inside a known cluster without any search. For l > k (bar-joint) clusters may
+//! share hinge vertices and are found after the game.
+
+use crate::error::{Result, SespError};
+
+const NONE: u32 = u32::MAX;
+
+/// The outcome of a pebble game.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PebbleGame {
+    /// Per bar: independent (true) or redundant.
+    pub independent: Vec<bool>,
+    /// k·n − (independent bars): every zero mode, the l trivial motions included.
+    pub floppy_modes: u64,
+    /// Per bar: its rigid cluster, −1 for a bar in none (possible when a single bar is
+    /// not rigid, e.g. between two bodies in (3, 3)). Clusters are numbered by size,
+    /// 0 the largest (most vertices), ties by first bar.
+    pub bar_cluster: Vec<i64>,
+    /// Per vertex: the largest cluster it belongs to, −1 for none.
+    pub body_cluster: Vec<i64>,
+    /// Vertices in each cluster.
+    pub cluster_sizes: Vec<u64>,
+}
+
+struct Game {
+    pebbles: Vec<u32>,
+    /// Directed edges out of each vertex (edge ids).
+    out: Vec<Vec<u32>>,
+    /// Covering vertex (tail) and other end (head) of each independent edge.
+    tail: Vec<u32>,
+    head: Vec<u32>,
+    /// Search marks, valid when equal to `epoch`.
+    seen: Vec<u32>,
+    epoch: u32,
+    /// Parent edge of each vertex in the current search (for path reversal).
+    via: Vec<u32>,
+    stack: Vec<u32>,
+}
+
+impl Game {
+    fn new(n: usize, edges: usize, k: u32) -> Self {
+        Game {
+            pebbles: vec![k; n],
+            out: vec![Vec::new(); n],
+            tail: vec![NONE; edges],
+            head: vec![NONE; edges],
+            seen: vec![0; n],
+            epoch: 0,
+            via: vec![NONE; n],
+            stack: Vec::new(),
+        }
+    }
+
+    fn next_epoch(&mut self) {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.seen.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 1;
+        }
+    }
+
+    /// Finds a free pebble reachable from `s` on a vertex other than `u`, `v` and
+    /// moves it to `s` by reversing the path; false if there is none. With `fresh`
+    /// false the marks of the previous, failed search stay: the vertices it visited
+    /// reach no free pebble, so this search need not enter them again.
+    fn fetch(&mut self, s: u32, u: u32, v: u32, fresh: bool) -> bool {
+        if fresh {
+            self.next_epoch();
+        }
+        let ep = self.epoch;
+        self.seen[u as usize] = ep;
+        self.seen[v as usize] = ep;
+        self.stack.clear();
+        self.stack.push(s);
+        let mut found = NONE;
+        'search: while let Some(x) = self.stack.pop() {
+            for idx in 0..self.out[x as usize].len() {
+                let e = self.out[x as usize][idx];
+                let y = self.head[e as usize];
+                if self.seen[y as usize] == ep {
+                    continue;
+                }
+                self.seen[y as usize] = ep;
+                self.via[y as usize] = e;
+                if self.pebbles[y as usize] > 0 {
+                    found = y;
+                    break 'search;
+                }
+                self.stack.push(y);
+            }
+        }
+        if found == NONE {
+            return false;
+        }
+        // Reverse the path s → … → found: each edge becomes covered by its head.
+        self.pebbles[found as usize] -= 1;
+        let mut y = found;
+        while y != s {
+            let e = self.via[y as usize];
+            let x = self.tail[e as usize];
+            self.reverse(e, x, y);
+            y = x;
+        }
+        self.pebbles[s as usize] += 1;
+        true
+    }
+
+    fn reverse(&mut self, e: u32, from: u32, to: u32) {
+        let list = &mut self.out[from as usize];
+        let pos = list
+            .iter()
+            .position(|&f| f == e)
+            .expect("edge is out of its tail");
+        list.swap_remove(pos);
+        self.out[to as usize].push(e);
+        self.tail[e as usize] = to;
+        self.head[e as usize] = from;
+    }
+
+    /// Gathers pebbles on u and v until they hold `need` together; false if impossible.
+    fn gather(&mut self, u: u32, v: u32, need: u32) -> bool {
+        while self.pebbles[u as usize] + self.pebbles[v as usize] < need {
+            if !(self.fetch(u, u, v, true) || self.fetch(v, u, v, false)) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn cover(&mut self, e: u32, u: u32, v: u32) {
+        let (t, h) = if self.pebbles[u as usize] > 0 {
+            (u, v)
+        } else {
+            (v, u)
+        };
+        self.pebbles[t as usize] -= 1;
+        self.tail[e as usize] = t;
+        self.head[e as usize] = h;
+        self.out[t as usize].push(e);
+    }
+
+    /// With at most l pebbles gatherable on (u, v) (now gathered there), the vertices
+    /// rigidly attached to them: those from which no free pebble can be reached.
+    /// `adj` is the undirected adjacency of the independent edges. With vertex-disjoint
+    /// clusters (`comp` given), a known cluster with one rigid vertex is rigid whole,
+    /// so its other vertices need no search.
+    fn cluster_of(
+        &mut self,
+        u: u32,
+        v: u32,
+        adj: &[Vec<u32>],
+        status: &mut [u8],
+        comp: Option<&[u32]>,
+    ) -> Vec<u32> {
+        // status: 0 unknown, 1 rigid (cannot reach a free pebble), 2 floppy, 3 on search
+        let mut members = vec![u, v];
+        let mut rigid_labels: Vec<u32> = Vec::new();
+        let note = |w: u32, rigid_labels: &mut Vec<u32>| {
+            if let Some(c) = comp {
+                let k = c[w as usize];
+                if k != NONE && !rigid_labels.contains(&k) {
+                    rigid_labels.push(k);
+                }
+            }
+        };
+        status[u as usize] = 1;
+        status[v as usize] = 1;
+        note(u, &mut rigid_labels);
+        note(v, &mut rigid_labels);
+        let mut queue = vec![u, v];
+        let mut touched = vec![u, v];
+        let mut visited: Vec<u32> = Vec::new();
+        let mut stack: Vec<u32> = Vec::new();
+        while let Some(x) = queue.pop() {
+            for &w in &adj[x as usize] {
+                if status[w as usize] != 0 {
+                    continue;
+                }
+                if let Some(c) = comp {
+                    let k = c[w as usize];
+                    if k != NONE && rigid_labels.contains(&k) {
+                        status[w as usize] = 1;
+                        members.push(w);
+                        queue.push(w);
+                        touched.push(w);
+                        continue;
+                    }
+                }
+                // DFS from w along directed edges for a free pebble or a floppy vertex.
+                visited.clear();
+                stack.clear();
+                visited.push(w);
+                stack.push(w);
+                status[w as usize] = 3;
+                let mut free = self.pebbles[w as usize] > 0;
+                while !free {
+                    let Some(y) = stack.pop() else { break };
+                    for &e in &self.out[y as usize] {
+                        let z = self.head[e as usize];
+                        match status[z as usize] {
+                            0 => {
+                                if self.pebbles[z as usize] > 0 {
+                                    free = true;
+                                    break;
+                                }
+                                status[z as usize] = 3;
+                                visited.push(z);
+                                stack.push(z);
+                            }
+                            2 => {
+                                free = true;
+                                break;
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                if free {
+                    // Only w is known to reach a pebble; the rest return to unknown.
+                    for &z in &visited {
+                        status[z as usize] = 0;
+                    }
+                    status[w as usize] = 2;
+                    touched.push(w);
+                } else {
+                    for &z in &visited {
+                        status[z as usize] = 1;
+                        members.push(z);
+                        queue.push(z);
+                        touched.push(z);
+                        note(z, &mut rigid_labels);
+                    }
+                }
+            }
+        }
+        for &z in &touched {
+            status[z as usize] = 0;
+        }
+        members
+    }
+}
+
+fn check(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<()> {
+    if k == 0 || k > 64 {
+        return Err(SespError::invalid("k", k, "1 <= k <= 64"));
+    }
+    if l >= 2 * k {
+        return Err(SespError::invalid(
+            "l",
+            l,
+            format!("0 <= l < 2k = {}", 2 * k),
+        ));
+    }
+    if n >= NONE as usize {
+        return Err(SespError::invalid(
+            "n_bodies",
+            n,
+            "fewer than 2^32 - 1 bodies",
+        ));
+    }
+    for (e, b) in bars.iter().enumerate() {
+        if b[0] as usize >= n || b[1] as usize >= n || b[0] == b[1] {
+            return Err(SespError::invalid(
+                "bars",
+                format!("row {e}: {:?}", b),
+                format!("two different body indices in [0, {n})"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Plays the (k, l) pebble game on `n` vertices and `bars` (in order) and decomposes
+/// the result into rigid clusters. The answer does not depend on the order of the bars
+/// except for which of several dependent bars is called redundant.
+pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<PebbleGame> {
+    check(n, bars, k, l)?;
+    let mut g = Game::new(n, bars.len(), k);
+    let disjoint = l <= k;
+    let mut comp = vec![NONE; n];
+    let mut independent = vec![false; bars.len()];
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut status = vec![0u8; n];
+    let mut next_label = 0u32;
+    // With vertex-disjoint clusters, a failed insertion proves its ends lie in a tight
+    // set: that cluster is found there and then, so later bars inside it are rejected
+    // without a search. (Finding clusters after every accepted bar instead costs a full
+    // search of the growing cluster each time.) Labels found this way can only grow:
+    // the final pass below completes them.
+    let mut label = |g: &mut Game, comp: &mut [u32], adj: &[Vec<u32>], u: u32, v: u32| {
+        let members = g.cluster_of(u, v, adj, &mut status, Some(comp));
+        for m in members {
+            comp[m as usize] = next_label;
+        }
+        next_label += 1;
+    };
+    for (e, &[u, v]) in bars.iter().enumerate() {
+        if disjoint && comp[u as usize] != NONE && comp[u as usize] == comp[v as usize] {
+            continue;
+        }
+        if !g.gather(u, v, l + 1) {
+            if disjoint {
+                label(&mut g, &mut comp, &adj, u, v);
+            }
+            continue;
+        }
+        independent[e] = true;
+        g.cover(e as u32, u, v);
+        adj[u as usize].push(v);
+        adj[v as usize].push(u);
+    }
+    if disjoint {
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            let known = comp[u as usize] != NONE && comp[u as usize] == comp[v as usize];
+            if independent[e] && !known && !g.gather(u, v, l + 1) {
+                label(&mut g, &mut comp, &adj, u, v);
+            }
+        }
+    }
+    let n_indep = independent.iter().filter(|&&b| b).count() as u64;
+    let floppy_modes = k as u64 * n as u64 - n_indep;
+
+    // Raw labels per bar.
+    let mut raw = vec![NONE; bars.len()];
+    if disjoint {
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            if comp[u as usize] != NONE && comp[u as usize] == comp[v as usize] {
+                raw[e] = comp[u as usize];
+            }
+        }
+    } else {
+        // Incidence lists of all bars, to label every bar inside a found cluster.
+        let mut inc: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            inc[u as usize].push(e as u32);
+            inc[v as usize].push(e as u32);
+        }
+        let mut inside = vec![false; n];
+        for e in 0..bars.len() {
+            if !independent[e] || raw[e] != NONE {
+                continue;
+            }
+            let [u, v] = bars[e];
+            if g.gather(u, v, l + 1) {
+                continue; // in no tight set
+            }
+            let members = g.cluster_of(u, v, &adj, &mut status, None);
+            for &m in &members {
+                inside[m as usize] = true;
+            }
+            for &m in &members {
+                for &f in &inc[m as usize] {
+                    let [a, b] = bars[f as usize];
+                    if raw[f as usize] == NONE && inside[a as usize] && inside[b as usize] {
+                        raw[f as usize] = next_label;
+                    }
+                }
+            }
+            for &m in &members {
+                inside[m as usize] = false;
+            }
+            next_label += 1;
+        }
+    }
+    // Vertices per raw cluster, then renumber by size (desc), ties by first bar.
+    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); next_label as usize];
+    let mut first_bar = vec![usize::MAX; next_label as usize];
+    for (e, &c) in raw.iter().enumerate() {
+        if c != NONE {
+            let [u, v] = bars[e];
+            verts[c as usize].push(u);
+            verts[c as usize].push(v);
+            first_bar[c as usize] = first_bar[c as usize].min(e);
+        }
+    }
+    for vs in verts.iter_mut() {
+        vs.sort_unstable();
+        vs.dedup();
+    }
+    let mut order: Vec<usize> = (0..verts.len()).filter(|&c| !verts[c].is_empty()).collect();
+    order.sort_by_key(|&c| (std::cmp::Reverse(verts[c].len()), first_bar[c]));
+    let mut rename = vec![-1i64; verts.len()];
+    for (new, &old) in order.iter().enumerate() {
+        rename[old] = new as i64;
+    }
+    let bar_cluster: Vec<i64> = raw
+        .iter()
+        .map(|&c| if c == NONE { -1 } else { rename[c as usize] })
+        .collect();
+    let cluster_sizes: Vec<u64> = order.iter().map(|&c| verts[c].len() as u64).collect();
+    let mut body_cluster = vec![-1i64; n];
+    for (new, &old) in order.iter().enumerate().rev() {
+        for &v in &verts[old] {
+            body_cluster[v as usize] = new as i64; // reversed: the largest wins
+        }
+    }
+    Ok(PebbleGame {
+        independent,
+        floppy_modes,
+        bar_cluster,
+        body_cluster,
+        cluster_sizes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn count(r: &PebbleGame) -> usize {
+        r.independent.iter().filter(|&&b| b).count()
+    }
+
+    #[test]
+    fn two_bodies() {
+        // body-bar (3,3): 2 bars floppy, 3 rigid, the 4th redundant
+        for (bars, indep, floppy, cluster) in [(2, 2, 4, -1), (3, 3, 3, 0), (4, 3, 3, 0)] {
+            let b = vec![[0, 1]; bars];
+            let r = pebble_game(2, &b, 3, 3).unwrap();
+            assert_eq!(count(&r), indep);
+            assert_eq!(r.floppy_modes, floppy);
+            assert!(r.bar_cluster.iter().all(|&c| c == cluster));
+        }
+    }
+
+    #[test]
+    fn laman_triangle_and_hinge() {
+        // (2,3): a triangle is rigid; two triangles sharing a vertex are two clusters
+        let tri = [[0, 1], [1, 2], [2, 0]];
+        let r = pebble_game(3, &tri, 2, 3).unwrap();
+        assert_eq!((count(&r), r.floppy_modes), (3, 3));
+        assert_eq!(r.cluster_sizes, vec![3]);
+        let bow = [[0, 1], [1, 2], [2, 0], [2, 3], [3, 4], [4, 2]];
+        let r = pebble_game(5, &bow, 2, 3).unwrap();
+        assert_eq!(r.cluster_sizes, vec![3, 3]);
+        assert_eq!(r.bar_cluster, vec![0, 0, 0, 1, 1, 1]);
+        // a square is floppy: every bar its own cluster; with a diagonal, rigid
+        let sq = [[0, 1], [1, 2], [2, 3], [3, 0]];
+        let r = pebble_game(4, &sq, 2, 3).unwrap();
+        assert_eq!((count(&r), r.cluster_sizes.len()), (4, 4));
+        let braced = [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2], [1, 3]];
+        let r = pebble_game(4, &braced, 2, 3).unwrap();
+        assert_eq!(count(&r), 5);
+        assert_eq!(r.cluster_sizes, vec![4]);
+        assert!(r.bar_cluster.iter().all(|&c| c == 0));
+    }
+
+    #[test]
+    fn bad_input() {
+        assert!(pebble_game(2, &[[0, 0]], 3, 3).is_err());
+        assert!(pebble_game(2, &[[0, 2]], 3, 3).is_err());
+        assert!(pebble_game(2, &[[0, 1]], 2, 4).is_err());
+        assert!(pebble_game(2, &[[0, 1]], 0, 0).is_err());
+    }
+}

@@ -1,0 +1,84 @@
+"""Rigidity: the (k, l) pebble game, rigid clusters and floppy modes.
+
+``pebble_game(n_bodies, bars, k=3, l=3)`` plays the game on a multigraph (parallel
+bars allowed). (3, 3) is the count of body-bar frameworks in the plane (each body has
+3 degrees of freedom; Tay's theorem: generically rigid iff the count holds), (2, 3)
+that of bar-joint frameworks (Laman). The engine is Rust (Jacobs & Hendrickson's game
+with Lee & Streinu's component tracking where clusters are vertex-disjoint).
+
+``floppy_modes`` counts every zero mode, including the l trivial rigid motions of the
+whole framework in the free plane (3 for both games); in a periodic box only the 2
+translations are trivial, so subtract 2, not 3, there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _sesp
+from .errors import ParameterError
+
+
+@dataclass(frozen=True)
+class PebbleResult:
+    """Outcome of :func:`pebble_game`.
+
+    Attributes:
+        independent: bool per bar (False: redundant, the bar over-constrains).
+        floppy_modes: k * n_bodies - (number of independent bars), trivial motions
+            included.
+        bar_cluster: rigid cluster of each bar, numbered by size (0 the largest); -1 for
+            a bar in no rigid cluster (in (3, 3) a lone bar between two bodies).
+        body_cluster: the largest rigid cluster each body belongs to, -1 for none (in
+            (3, 3) clusters are body-disjoint; in (2, 3) a hinge joint belongs to
+            several and gets the largest).
+        cluster_sizes: bodies in each cluster.
+        k, l: the game played.
+    """
+
+    independent: np.ndarray
+    floppy_modes: int
+    bar_cluster: np.ndarray
+    body_cluster: np.ndarray
+    cluster_sizes: np.ndarray
+    k: int
+    l: int  # noqa: E741  (the game's name for it)
+
+    @property
+    def redundant(self) -> np.ndarray:
+        """bool per bar: the over-constraining bars (they mark overconstrained regions)."""
+        return ~self.independent
+
+    @property
+    def n_clusters(self) -> int:
+        return len(self.cluster_sizes)
+
+    def largest_cluster_fraction(self) -> float:
+        """Bodies in the largest rigid cluster over all bodies (0 when there is none)."""
+        n = len(self.body_cluster)
+        return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
+
+
+def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  # noqa: E741
+    """The (k, l) pebble game on ``n_bodies`` bodies joined by ``bars`` (an (E, 2)
+    integer array of body indices; parallel bars allowed). See :class:`PebbleResult`."""
+    for name, v in (("n_bodies", n_bodies), ("k", k), ("l", l)):
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 0:
+            raise ParameterError(f"{name} = {v!r} must be a non-negative integer")
+    b = np.asarray(bars)
+    if b.size == 0:
+        b = np.zeros((0, 2), dtype=np.int64)
+    if b.ndim != 2 or b.shape[1] != 2 or not np.issubdtype(b.dtype, np.integer):
+        raise ParameterError(f"bars must be an (E, 2) integer array, not {b.dtype} {b.shape}")
+    raw = _sesp.pebble_game(int(n_bodies), np.ascontiguousarray(b, dtype=np.int64), int(k), int(l))
+    return PebbleResult(
+        independent=raw["independent"],
+        floppy_modes=int(raw["floppy_modes"]),
+        bar_cluster=raw["bar_cluster"],
+        body_cluster=raw["body_cluster"],
+        cluster_sizes=raw["cluster_sizes"],
+        k=int(k),
+        l=int(l),
+    )
