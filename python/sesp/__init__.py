@@ -13,6 +13,7 @@ from .configuration import Configuration
 from .dispersion import disperse
 from .errors import BoxTooSmallError, InternalError, Interrupted, ParameterError, SespError
 from .overlap import Contacts, contacts, distance, overlaps
+from .packing import PackingRun, pack
 from .pairwise import PairResult, pairwise
 from .shape import DEFAULT_TOLERANCE, Shape
 
@@ -23,6 +24,7 @@ __all__ = [
     "Contacts",
     "InternalError",
     "Interrupted",
+    "PackingRun",
     "PairResult",
     "ParameterError",
     "SespError",
@@ -35,6 +37,7 @@ __all__ = [
     "errors",
     "num_threads",
     "overlaps",
+    "pack",
     "plot",
     "rigidity",
     "pairwise",

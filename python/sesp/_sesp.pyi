@@ -110,3 +110,21 @@ def soda_maps(
     radius: float,
 ) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def pebble_game(n_bodies: int, bars: npt.NDArray[np.int64], k: int, l: int) -> dict[str, Any]: ...
+def pack(
+    shapes: list[NativeShape],
+    species: list[int],
+    poses: npt.NDArray[np.float64],
+    box: tuple[float, float],
+    stiffness: float,
+    tolerance: float,
+    max_steps: int,
+    max_move: float,
+    rest_depth: float,
+    relaxer: str,
+    phi_step: float,
+    precision: float,
+    onset_pressure: float,
+    rcp_overlap: float,
+    phi_max: float,
+    progress: Callable[[int, int, float], object] | None = None,
+) -> dict[str, Any]: ...

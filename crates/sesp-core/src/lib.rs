@@ -7,12 +7,14 @@
 //! - [`geometry`]: shapes, poses, periodic boxes, overlap, distance and contacts.
 //! - [`sampling`]: random placements: pairwise Monte Carlo, reproducible streams.
 //! - [`analysis`]: g(r), SODA tables and maps (the hot loops; normalising is Python's).
+//! - [`dynamics`]: Hertzian contacts, relaxation, quasi-static compression (packings).
 //! - [`rigidity`]: the (k, l) pebble game and rigid clusters.
 //! - [`error`]: the one error type.
 
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod dynamics;
 pub mod error;
 pub mod geometry;
 pub mod rigidity;

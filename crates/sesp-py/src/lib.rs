@@ -623,6 +623,132 @@ fn pebble_game<'py>(
     Ok(d)
 }
 
+fn frame_dict<'py>(
+    py: Python<'py>,
+    f: &sesp_core::dynamics::Frame,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let poses = Array2::from_shape_fn((f.poses.len(), 3), |(i, j)| {
+        let p = &f.poses[i];
+        [p.x, p.y, p.angle][j]
+    });
+    d.set_item("poses", poses.into_pyarray(py))?;
+    d.set_item("box", (f.pbox.lx, f.pbox.ly))?;
+    d.set_item("phi", f.phi)?;
+    let c = &f.network;
+    d.set_item(
+        "i",
+        Array1::from_iter(c.iter().map(|c| c.i)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "j",
+        Array1::from_iter(c.iter().map(|c| c.j)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "depth",
+        Array1::from_iter(c.iter().map(|c| c.depth)).into_pyarray(py),
+    )?;
+    let pair = |g: &dyn Fn(&sesp_core::dynamics::PairContact) -> [f64; 2]| {
+        Array2::from_shape_fn((c.len(), 2), |(k, j)| g(&c[k])[j])
+    };
+    d.set_item("point", pair(&|c| c.point).into_pyarray(py))?;
+    d.set_item("normal", pair(&|c| c.normal).into_pyarray(py))?;
+    d.set_item("branch", pair(&|c| c.branch).into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Quasi-static compression (see `sesp.pack`): dict of rows (column arrays), the
+/// onset / rcp / last frames, `interrupted`, and `failure` (the Python exception that
+/// stopped the run, or None; what was finished is kept).
+#[pyfunction]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn pack<'py>(
+    py: Python<'py>,
+    shapes: Vec<PyRef<'py, PyShape>>,
+    species: Vec<u32>,
+    poses: PyReadonlyArray2<'py, f64>,
+    r#box: (f64, f64),
+    stiffness: f64,
+    tolerance: f64,
+    max_steps: u64,
+    max_move: f64,
+    rest_depth: f64,
+    relaxer: &str,
+    phi_step: f64,
+    precision: f64,
+    onset_pressure: f64,
+    rcp_overlap: f64,
+    phi_max: f64,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
+    let relaxer = match relaxer {
+        "overdamped" => Relaxer::Overdamped,
+        "fire" => Relaxer::Fire,
+        other => {
+            return Err(param(
+                py,
+                "relaxer",
+                format!("{other:?}"),
+                "one of \"fire\", \"overdamped\"",
+            ))
+        }
+    };
+    let p = self::poses(py, "poses", &poses)?;
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let owned: Vec<Shape> = shapes.iter().map(|s| (*s.inner).clone()).collect();
+    let spec = PackSpec {
+        relax: RelaxSpec {
+            stiffness,
+            tolerance,
+            max_steps,
+            max_move,
+            rest_depth,
+            relaxer,
+        },
+        phi_step,
+        precision,
+        onset_pressure,
+        rcp_overlap,
+        phi_max,
+    };
+    let (result, failure) = watched_keep(py, progress, move |m| {
+        sesp_core::dynamics::pack(&owned, &species, p, bx, &spec, m)
+    });
+    let r = result?;
+    let d = PyDict::new(py);
+    let rows = PyDict::new(py);
+    let col = |f: &dyn Fn(&sesp_core::dynamics::Row) -> f64| {
+        Array1::from_iter(r.rows.iter().map(f)).into_pyarray(py)
+    };
+    rows.set_item("phi", col(&|r| r.phi))?;
+    rows.set_item("number_density", col(&|r| r.density))?;
+    rows.set_item("z", col(&|r| r.z))?;
+    rows.set_item("z_nonrattler", col(&|r| r.z_nonrattler))?;
+    rows.set_item("rattler_fraction", col(&|r| r.rattlers))?;
+    rows.set_item("pressure", col(&|r| r.pressure))?;
+    rows.set_item("energy", col(&|r| r.energy))?;
+    rows.set_item("max_overlap", col(&|r| r.max_overlap))?;
+    rows.set_item("steps", col(&|r| r.steps as f64))?;
+    rows.set_item("seconds", col(&|r| r.seconds))?;
+    rows.set_item("converged", col(&|r| r.converged as u8 as f64))?;
+    rows.set_item("jammed", col(&|r| r.jammed as u8 as f64))?;
+    d.set_item("rows", rows)?;
+    d.set_item(
+        "onset",
+        r.onset.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+    )?;
+    d.set_item(
+        "rcp",
+        r.rcp.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+    )?;
+    d.set_item("last", frame_dict(py, &r.last)?)?;
+    d.set_item("interrupted", r.interrupted)?;
+    d.set_item("failure", failure.map(|e| e.into_value(py)))?;
+    Ok(d)
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -641,6 +767,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(soda, m)?)?;
     m.add_function(wrap_pyfunction!(soda_maps, m)?)?;
     m.add_function(wrap_pyfunction!(pebble_game, m)?)?;
+    m.add_function(wrap_pyfunction!(pack, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -6,11 +6,11 @@
 //! pair. When the two centre lines cross, the closest-point normal is undefined; the
 //! contact then takes the minimum translation that un-crosses the two segments.
 
-use super::overlap::{near_segment_pairs, pair_frame, segment_pair};
+use super::capsules::find_near;
+use super::overlap::{pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
-use std::collections::HashMap;
 
 /// One contact between bodies a and b, in the lab frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,9 +44,39 @@ pub fn contacts(
     let m = f.margin;
     // Below this centre-line distance the closest-point direction is rounding noise.
     let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
-    // (i, j) -> (depth, point, normal) in a's frame
-    let mut hits: HashMap<(u32, u32), Hit> = HashMap::new();
-    for (i, j) in near_segment_pairs(a, b, &f.rel, m) {
+    // ((i, j), (depth, point, normal) in a's frame), sorted by (i, j) below
+    let mut hits: Vec<((u32, u32), Hit)> = Vec::new();
+    // Only the closest partner of each segment (in both directions) can be a contact's
+    // deepest pair: a long nested pair has ~10⁴ segment pairs within the margin but
+    // only ~10³ such closest pairs, and neighbouring ones merge into one contact below.
+    let (na_seg, nb_seg) = (a.segments().len(), b.segments().len());
+    let mut best_j = vec![(f64::INFINITY, u32::MAX); na_seg];
+    let mut best_i = vec![(f64::INFINITY, u32::MAX); nb_seg];
+    find_near(a.capsules(), b.capsules(), &f.rel, m, false, |i, j, d2| {
+        if d2 < best_j[i as usize].0 {
+            best_j[i as usize] = (d2, j);
+        }
+        if d2 < best_i[j as usize].0 {
+            best_i[j as usize] = (d2, i);
+        }
+        false
+    });
+    let mut closest: Vec<(u32, u32)> = best_j
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.1 != u32::MAX)
+        .map(|(i, b)| (i as u32, b.1))
+        .chain(
+            best_i
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.1 != u32::MAX)
+                .map(|(j, b)| (b.1, j as u32)),
+        )
+        .collect();
+    closest.sort_unstable();
+    closest.dedup();
+    for (i, j) in closest {
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
         let d = dx.hypot(dy);
@@ -64,15 +94,13 @@ pub fn contacts(
             qa[0] + normal[0] * (ra - 0.5 * depth),
             qa[1] + normal[1] * (ra - 0.5 * depth),
         ];
-        hits.insert((i, j), (depth, p, normal));
+        hits.push(((i, j), (depth, p, normal)));
     }
     // Group hits that are neighbours along both centre lines (union-find).
-    let keys: Vec<(u32, u32)> = {
-        let mut k: Vec<_> = hits.keys().copied().collect();
-        k.sort_unstable();
-        k
-    };
-    let index: HashMap<(u32, u32), usize> = keys.iter().enumerate().map(|(n, &k)| (k, n)).collect();
+    // Sorted keys and binary search instead of hash maps: a long nested pair has ~10⁴
+    // hits and nine neighbour lookups each.
+    hits.sort_unstable_by_key(|h| h.0);
+    let keys: Vec<(u32, u32)> = hits.iter().map(|h| h.0).collect();
     let mut parent: Vec<usize> = (0..keys.len()).collect();
     fn root(p: &mut [usize], mut x: usize) -> usize {
         while p[x] != x {
@@ -93,15 +121,16 @@ pub fn contacts(
         }
     };
     for (n, &(i, j)) in keys.iter().enumerate() {
-        for di in -1..=1 {
-            for dj in -1..=1 {
+        // closest partners of neighbouring segments can skip one index
+        for di in -2..=2 {
+            for dj in -2..=2 {
                 let (Some(i2), Some(j2)) = (
                     step(i, di, na, a.is_closed()),
                     step(j, dj, nb, b.is_closed()),
                 ) else {
                     continue;
                 };
-                if let Some(&n2) = index.get(&(i2, j2)) {
+                if let Ok(n2) = keys.binary_search(&(i2, j2)) {
                     let (r1, r2) = (root(&mut parent, n), root(&mut parent, n2));
                     if r1 != r2 {
                         parent[r1.max(r2)] = r1.min(r2);
@@ -110,15 +139,15 @@ pub fn contacts(
             }
         }
     }
-    let mut best: HashMap<usize, usize> = HashMap::new();
+    // deepest hit of each group, groups in order of their first key
+    let mut best = vec![usize::MAX; keys.len()];
     for n in 0..keys.len() {
         let r = root(&mut parent, n);
-        let e = best.entry(r).or_insert(n);
-        if hits[&keys[n]].0 > hits[&keys[*e]].0 {
-            *e = n;
+        if best[r] == usize::MAX || hits[n].1 .0 > hits[best[r]].1 .0 {
+            best[r] = n;
         }
     }
-    let mut reps: Vec<usize> = best.into_values().collect();
+    let mut reps: Vec<usize> = best.into_iter().filter(|&n| n != usize::MAX).collect();
     reps.sort_unstable();
     let (s, c) = pa.angle.sin_cos();
     let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
@@ -126,7 +155,7 @@ pub fn contacts(
         .into_iter()
         .map(|n| {
             let (i, j) = keys[n];
-            let (depth, p, normal) = hits[&keys[n]];
+            let (depth, p, normal) = hits[n].1;
             let pl = rot(p);
             Contact {
                 point: [pa.x + pl[0], pa.y + pl[1]],

@@ -99,16 +99,6 @@ pub(crate) fn segment_pair(
     )
 }
 
-/// Segment pairs (i of a, j of b) whose centre lines come closer than `margin`.
-pub(crate) fn near_segment_pairs(a: &Shape, b: &Shape, rel: &Rel, margin: f64) -> Vec<(u32, u32)> {
-    let mut out = Vec::new();
-    find_near(a.capsules(), b.capsules(), rel, margin, false, |i, j, _| {
-        out.push((i, j));
-        false
-    });
-    out
-}
-
 /// True iff the two thick shapes intersect (centre-line distance < sum of half-widths).
 /// With a box, b is taken at its minimum image; a box too small for the pair is an error.
 pub fn overlaps(

@@ -1,0 +1,236 @@
+//! The contact network of a configuration and the Hertzian forces on it.
+//!
+//! Every contact point of every touching pair (several for concave pairs) pushes the
+//! two bodies apart along its normal with F = k δ^{3/2} (δ the overlap depth), and the
+//! elastic energy is U = (2/5) k δ^{5/2}, so F = dU/dδ. Torques are taken about each
+//! body's origin (its centre of curvature), the same point the pose places.
+//!
+//! Contacts are found in parallel over fixed chunks of bodies (cell grid broad phase,
+//! the geometry's exact contacts), then forces are summed serially in contact order:
+//! the result is the same bits for any thread count.
+
+use crate::error::Result;
+use crate::geometry::cells::CellGrid;
+use crate::geometry::pose::relative;
+use crate::geometry::{contacts, overlaps_relative, PeriodicBox, Pose, Shape};
+use rayon::prelude::*;
+
+/// Bodies per unit of parallel contact search (fixed: thread-count independent).
+const CHUNK: usize = 64;
+
+/// One contact point between bodies i < j.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairContact {
+    /// First body.
+    pub i: u32,
+    /// Second body.
+    pub j: u32,
+    /// Contact point in the lab frame, next to i's origin (not wrapped).
+    pub point: [f64; 2],
+    /// Unit normal from i towards j.
+    pub normal: [f64; 2],
+    /// Overlap depth (> 0).
+    pub depth: f64,
+    /// x_j − x_i at the minimum image (the branch vector).
+    pub branch: [f64; 2],
+}
+
+/// Bodies in a periodic box: the state the dynamics evolves.
+#[derive(Debug, Clone)]
+pub struct System<'a> {
+    /// The shapes, indexed by `species`.
+    pub shapes: &'a [Shape],
+    /// Species of each body.
+    pub species: &'a [u32],
+    /// Poses (origin and angle) of each body.
+    pub poses: Vec<Pose>,
+    /// The periodic box.
+    pub pbox: PeriodicBox,
+}
+
+impl System<'_> {
+    /// Every contact point of every touching pair, ordered by i, then by j.
+    pub fn network(&self) -> Result<Vec<PairContact>> {
+        let reach = 2.0
+            * self
+                .shapes
+                .iter()
+                .map(|s| s.bounding_radius())
+                .fold(0.0, f64::max);
+        let mut grid = CellGrid::new(&self.pbox, reach);
+        for (k, p) in self.poses.iter().enumerate() {
+            grid.insert(k as u32, p.x, p.y);
+        }
+        let idx: Vec<usize> = (0..self.poses.len()).collect();
+        let chunks: Vec<Result<Vec<PairContact>>> = idx
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut out = Vec::new();
+                let mut near = Vec::new();
+                for &i in chunk {
+                    let pi = &self.poses[i];
+                    near.clear();
+                    grid.any_near(pi.x, pi.y, |j| {
+                        if j as usize > i {
+                            near.push(j);
+                        }
+                        false
+                    });
+                    near.sort_unstable();
+                    let a = &self.shapes[self.species[i] as usize];
+                    for &j in &near {
+                        let pj = &self.poses[j as usize];
+                        let b = &self.shapes[self.species[j as usize] as usize];
+                        let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
+                        let reach = a.bounding_radius() + b.bounding_radius();
+                        if branch[0] * branch[0] + branch[1] * branch[1] >= reach * reach {
+                            continue;
+                        }
+                        if a.vertices().len() == 1 && b.vertices().len() == 1 {
+                            // two disks: one contact along the line of centres
+                            let (ca, cb) = (a.vertices()[0], b.vertices()[0]);
+                            if ca == [0.0, 0.0] && cb == [0.0, 0.0] {
+                                let d = branch[0].hypot(branch[1]);
+                                let depth = a.radius() + b.radius() - d;
+                                if depth > 0.0 && d > 0.0 {
+                                    let nrm = [branch[0] / d, branch[1] / d];
+                                    let at = a.radius() - 0.5 * depth;
+                                    out.push(PairContact {
+                                        i: i as u32,
+                                        j,
+                                        point: [pi.x + nrm[0] * at, pi.y + nrm[1] * at],
+                                        normal: nrm,
+                                        depth,
+                                        branch,
+                                    });
+                                }
+                                if d > 0.0 {
+                                    continue;
+                                }
+                            }
+                        }
+                        // Most pairs within reach do not touch: the early-exit overlap
+                        // test is far cheaper than collecting every contact.
+                        let rel = relative(pi, pj, Some(&self.pbox));
+                        if !overlaps_relative(a, b, &rel) {
+                            continue;
+                        }
+                        for c in contacts(a, pi, b, pj, Some(&self.pbox))? {
+                            out.push(PairContact {
+                                i: i as u32,
+                                j,
+                                point: c.point,
+                                normal: c.normal,
+                                depth: c.depth,
+                                branch,
+                            });
+                        }
+                    }
+                }
+                Ok(out)
+            })
+            .collect();
+        let mut all = Vec::new();
+        for c in chunks {
+            all.extend(c?);
+        }
+        Ok(all)
+    }
+}
+
+/// Forces, torques and the observables of one network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forces {
+    /// Net force on each body.
+    pub force: Vec<[f64; 2]>,
+    /// Net torque on each body about its origin.
+    pub torque: Vec<f64>,
+    /// Elastic energy Σ (2/5) k δ^{5/2}.
+    pub energy: f64,
+    /// Σ branch · force on j (the contact virial; pressure = virial / (2 A)).
+    pub virial: f64,
+    /// Mean contact force magnitude (0 without contacts).
+    pub mean_force: f64,
+    /// Largest overlap depth.
+    pub max_depth: f64,
+}
+
+/// Hertzian forces of `network` on `n` bodies at `poses` with stiffness `k`.
+pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
+    let n = poses.len();
+    let mut f = Forces {
+        force: vec![[0.0; 2]; n],
+        torque: vec![0.0; n],
+        energy: 0.0,
+        virial: 0.0,
+        mean_force: 0.0,
+        max_depth: 0.0,
+    };
+    let mut total = 0.0;
+    for c in network {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let mag = k * c.depth * c.depth.sqrt();
+        let fj = [mag * c.normal[0], mag * c.normal[1]];
+        // arms from each origin to the contact point (j's origin at its image near i)
+        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
+        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+        f.force[j][0] += fj[0];
+        f.force[j][1] += fj[1];
+        f.force[i][0] -= fj[0];
+        f.force[i][1] -= fj[1];
+        f.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
+        f.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        f.energy += 0.4 * mag * c.depth;
+        f.virial += c.branch[0] * fj[0] + c.branch[1] * fj[1];
+        f.max_depth = f.max_depth.max(c.depth);
+        total += mag;
+    }
+    if !network.is_empty() {
+        f.mean_force = total / network.len() as f64;
+    }
+    f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_disks_push_apart_with_hertz() {
+        let s = [Shape::disk(0.5).unwrap()];
+        let sys = System {
+            shapes: &s,
+            species: &[0, 0],
+            poses: vec![Pose::new(1.0, 1.0, 0.0), Pose::new(1.9, 1.0, 0.0)],
+            pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
+        };
+        let net = sys.network().unwrap();
+        assert_eq!(net.len(), 1);
+        let f = hertz(&net, &sys.poses, 2.0);
+        let want = 2.0 * 0.1f64.powf(1.5);
+        assert!((f.force[1][0] - want).abs() < 1e-12 && (f.force[0][0] + want).abs() < 1e-12);
+        assert!(f.torque.iter().all(|t| t.abs() < 1e-12));
+        assert!((f.energy - 0.4 * 2.0 * 0.1f64.powf(2.5)).abs() < 1e-14);
+        assert!((f.virial - 0.9 * want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn forces_balance_and_across_the_wrap() {
+        let s = [Shape::sesp(2.0, std::f64::consts::PI, 0.1, None, 1.0, Some(1e-3)).unwrap()];
+        let sys = System {
+            shapes: &s,
+            species: &[0, 0],
+            poses: vec![Pose::new(0.2, 3.0, 0.0), Pose::new(9.95, 3.0, 0.0)],
+            pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
+        };
+        let net = sys.network().unwrap();
+        assert!(!net.is_empty());
+        let f = hertz(&net, &sys.poses, 1.0);
+        assert!((f.force[0][0] + f.force[1][0]).abs() < 1e-12);
+        assert!((f.force[0][1] + f.force[1][1]).abs() < 1e-12);
+        // total torque about a common point vanishes: τ_i + τ_j + branch × F_j = 0
+        let b = net[0].branch;
+        let total = f.torque[0] + f.torque[1] + b[0] * f.force[1][1] - b[1] * f.force[1][0];
+        assert!(total.abs() < 1e-12, "{total}");
+    }
+}

@@ -1,0 +1,13 @@
+//! Dynamics: Hertzian contacts, relaxation to rest, quasi-static compression.
+//!
+//! - [`forces`]: the contact network of a configuration and its Hertzian forces.
+//! - [`relax`]: overdamped relaxation (monotone energy) or FIRE, to a documented rest.
+//! - [`pack`]: the compression protocol with bisection at the jamming onset and RCP.
+
+pub mod forces;
+pub mod pack;
+pub mod relax;
+
+pub use forces::{hertz, Forces, PairContact, System};
+pub use pack::{pack, rattlers, Frame, PackSpec, Packing, Row};
+pub use relax::{relax, RelaxOutcome, RelaxSpec, Relaxer};

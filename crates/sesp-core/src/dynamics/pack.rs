@@ -1,0 +1,291 @@
+//! Quasi-static compression: the paper's packing protocol.
+//!
+//! From a non-overlapping configuration at φ₀, the box and all positions are scaled
+//! affinely to raise φ by Δφ (equivalent to growing the particles), then the system
+//! relaxes to rest; every increment records a row. Two transitions are located by
+//! bisection of the increment (revert to the last accepted state, halve Δφ) down to
+//! `precision`, so they are found to that precision without fine steps everywhere:
+//!
+//! - the jamming onset: the first relaxed state that keeps a force-balanced contact
+//!   network with pressure P / k above `onset_pressure` (below jamming, overdamped
+//!   relaxation removes every overlap). Used as RLP until the rigidity analysis
+//!   (spanning rigid cluster) takes over;
+//! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
+//!   thinnest particle thickness; beyond it contacts are aphysical.
+
+use super::forces::{PairContact, System};
+use super::relax::{relax, RelaxSpec};
+use crate::error::{Result, SespError};
+use crate::geometry::{PeriodicBox, Pose, Shape};
+use crate::sampling::streams::Monitor;
+use std::time::Instant;
+
+/// Settings of a compression run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackSpec {
+    /// Relaxation settings at every increment.
+    pub relax: RelaxSpec,
+    /// Packing-fraction increment away from the transitions.
+    pub phi_step: f64,
+    /// Bisection stops when the increment is below this.
+    pub precision: f64,
+    /// Jamming onset: P / k above this in a relaxed state.
+    pub onset_pressure: f64,
+    /// RCP: largest overlap / thinnest thickness must stay below this.
+    pub rcp_overlap: f64,
+    /// Stop here if RCP was not reached.
+    pub phi_max: f64,
+}
+
+/// One increment's observables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Packing fraction.
+    pub phi: f64,
+    /// Bodies per unit area.
+    pub density: f64,
+    /// Contact points per body, all bodies (2 × contacts / N).
+    pub z: f64,
+    /// Contact points per body among non-rattlers.
+    pub z_nonrattler: f64,
+    /// Fraction of bodies that are rattlers.
+    pub rattlers: f64,
+    /// Virial pressure Σ branch·F / (2 A).
+    pub pressure: f64,
+    /// Elastic energy.
+    pub energy: f64,
+    /// Largest overlap over the thinnest thickness.
+    pub max_overlap: f64,
+    /// Relaxation steps.
+    pub steps: u64,
+    /// Whether the relaxation met the rest criterion.
+    pub converged: bool,
+    /// Wall time of the increment.
+    pub seconds: f64,
+    /// Whether this state counts as jammed (onset criterion).
+    pub jammed: bool,
+}
+
+/// A saved state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Poses.
+    pub poses: Vec<Pose>,
+    /// Box.
+    pub pbox: PeriodicBox,
+    /// Packing fraction.
+    pub phi: f64,
+    /// Contact network.
+    pub network: Vec<PairContact>,
+}
+
+/// The outcome of a compression run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Packing {
+    /// One row per accepted increment (the start included).
+    pub rows: Vec<Row>,
+    /// The jamming-onset state (RLP by pressure onset), if reached.
+    pub onset: Option<Frame>,
+    /// The RCP state, if reached.
+    pub rcp: Option<Frame>,
+    /// The last accepted state.
+    pub last: Frame,
+    /// Whether the monitor stopped the run.
+    pub interrupted: bool,
+}
+
+/// Minimum contacts of a non-rattler: 3 for disks (2 translations + 1), 4 for bodies
+/// whose rotation matters.
+fn min_contacts(shape: &Shape) -> u32 {
+    if shape.vertices().len() == 1 {
+        3
+    } else {
+        4
+    }
+}
+
+/// Rattlers removed iteratively: a body with fewer than its minimum contacts among the
+/// remaining bodies is a rattler, and removing it may make its neighbours rattlers.
+pub fn rattlers(shapes: &[Shape], species: &[u32], network: &[PairContact]) -> Vec<bool> {
+    let n = species.len();
+    let mut count = vec![0u32; n];
+    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for c in network {
+        count[c.i as usize] += 1;
+        count[c.j as usize] += 1;
+        nbrs[c.i as usize].push(c.j);
+        nbrs[c.j as usize].push(c.i);
+    }
+    let need: Vec<u32> = species
+        .iter()
+        .map(|&s| min_contacts(&shapes[s as usize]))
+        .collect();
+    let mut out = vec![false; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&i| count[i] < need[i]).collect();
+    while let Some(i) = stack.pop() {
+        if out[i] {
+            continue;
+        }
+        out[i] = true;
+        for &j in &nbrs[i] {
+            let j = j as usize;
+            count[j] -= 1;
+            if !out[j] && count[j] < need[j] {
+                stack.push(j);
+            }
+        }
+    }
+    out
+}
+
+fn row(
+    sys: &System,
+    out: &super::relax::RelaxOutcome,
+    phi: f64,
+    spec: &PackSpec,
+    thin: f64,
+    seconds: f64,
+) -> Row {
+    let n = sys.species.len() as f64;
+    let area = sys.pbox.lx * sys.pbox.ly;
+    let rat = rattlers(sys.shapes, sys.species, &out.network);
+    let kept = rat.iter().filter(|&&r| !r).count();
+    let inner = out
+        .network
+        .iter()
+        .filter(|c| !rat[c.i as usize] && !rat[c.j as usize])
+        .count();
+    let pressure = out.forces.virial / (2.0 * area);
+    Row {
+        phi,
+        density: n / area,
+        z: 2.0 * out.contacts as f64 / n,
+        z_nonrattler: if kept > 0 {
+            2.0 * inner as f64 / kept as f64
+        } else {
+            0.0
+        },
+        rattlers: 1.0 - kept as f64 / n,
+        pressure,
+        energy: out.forces.energy,
+        max_overlap: out.forces.max_depth / thin,
+        steps: out.steps,
+        converged: out.converged,
+        seconds,
+        jammed: out.contacts > 0
+            && out.converged
+            && pressure / spec.relax.stiffness > spec.onset_pressure,
+    }
+}
+
+/// Compresses `poses` in `pbox` from their packing fraction, as described above.
+pub fn pack(
+    shapes: &[Shape],
+    species: &[u32],
+    poses: Vec<Pose>,
+    pbox: PeriodicBox,
+    spec: &PackSpec,
+    monitor: &mut dyn Monitor,
+) -> Result<Packing> {
+    for (name, v) in [("phi_step", spec.phi_step), ("precision", spec.precision)] {
+        if !(v.is_finite() && v > 0.0 && v < 1.0) {
+            return Err(SespError::invalid(name, v, format!("0 < {name} < 1")));
+        }
+    }
+    if !(spec.rcp_overlap.is_finite() && spec.rcp_overlap > 0.0) {
+        return Err(SespError::invalid(
+            "rcp_overlap",
+            spec.rcp_overlap,
+            "finite and > 0",
+        ));
+    }
+    if species.len() != poses.len() || species.iter().any(|&s| s as usize >= shapes.len()) {
+        return Err(SespError::invalid(
+            "species",
+            format!("{} entries", species.len()),
+            "one index into shapes per pose",
+        ));
+    }
+    let area_sum: f64 = species.iter().map(|&s| shapes[s as usize].area()).sum();
+    let thin = shapes
+        .iter()
+        .map(|s| s.thickness())
+        .fold(f64::INFINITY, f64::min);
+    let mut sys = System {
+        shapes,
+        species,
+        poses,
+        pbox,
+    };
+    let phi_of = |b: &PeriodicBox| area_sum / (b.lx * b.ly);
+    let t0 = Instant::now();
+    let first = relax(&mut sys, &spec.relax)?;
+    let mut phi = phi_of(&sys.pbox);
+    let mut rows = vec![row(
+        &sys,
+        &first,
+        phi,
+        spec,
+        thin,
+        t0.elapsed().as_secs_f64(),
+    )];
+    let mut last = Frame {
+        poses: sys.poses.clone(),
+        pbox: sys.pbox,
+        phi,
+        network: first.network.clone(),
+    };
+    let mut onset: Option<Frame> = None;
+    let mut rcp: Option<Frame> = None;
+    let mut step = spec.phi_step;
+    let mut interrupted = false;
+    if rows[0].jammed {
+        onset = Some(last.clone());
+    }
+    while phi < spec.phi_max {
+        let target = (phi + step).min(spec.phi_max);
+        let scale = (phi / target).sqrt();
+        sys.pbox = PeriodicBox::new(last.pbox.lx * scale, last.pbox.ly * scale)?;
+        sys.poses = last
+            .poses
+            .iter()
+            .map(|p| Pose::new(p.x * scale, p.y * scale, p.angle))
+            .collect();
+        let t = Instant::now();
+        let out = relax(&mut sys, &spec.relax)?;
+        let r = row(&sys, &out, target, spec, thin, t.elapsed().as_secs_f64());
+        let too_deep = r.max_overlap > spec.rcp_overlap;
+        let crossing = (r.jammed && onset.is_none()) || too_deep;
+        if crossing && step > spec.precision {
+            step *= 0.5; // back to `last`, smaller increment
+            continue;
+        }
+        if too_deep {
+            rcp = Some(last.clone());
+            break;
+        }
+        phi = target;
+        last = Frame {
+            poses: sys.poses.clone(),
+            pbox: sys.pbox,
+            phi,
+            network: out.network,
+        };
+        if r.jammed && onset.is_none() {
+            onset = Some(last.clone());
+            step = spec.phi_step;
+        }
+        rows.push(r);
+        if !monitor.update(rows.len() as u64, 0, phi) {
+            interrupted = true;
+            break;
+        }
+    }
+    Ok(Packing {
+        rows,
+        onset,
+        rcp,
+        last,
+        interrupted,
+    })
+}

@@ -1,0 +1,373 @@
+//! Relaxation to rest: overdamped dynamics (the default) or FIRE.
+//!
+//! Coordinates are q = (x, y, g θ) per body, g its radius of gyration about the origin,
+//! so a unit mobility in q moves translation and rotation on the same time scale
+//! (translational mobility μ, rotational μ / g²). Rest is judged on the net force and
+//! torque of every body against the mean contact force: |F| ≤ tol · F̄ and
+//! |τ| / R ≤ tol · F̄ (R the bounding radius), or no contact left at all.
+//!
+//! Both relaxers cap each step so no point of any body moves more than `max_move`
+//! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
+//! through each other. The overdamped step is accepted only if the energy does not
+//! rise (else the step halves), so the energy is monotone.
+
+use super::forces::{hertz, Forces, System};
+use crate::error::{Result, SespError};
+use crate::geometry::Pose;
+
+/// Which relaxer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relaxer {
+    /// Overdamped motion, velocity ∝ force, adaptive step, monotone energy.
+    Overdamped,
+    /// FIRE (Bitzek et al. 2006): inertial steps with velocity mixing and restarts.
+    Fire,
+}
+
+/// Settings of a relaxation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RelaxSpec {
+    /// Hertz stiffness k (F = k δ^{3/2}).
+    pub stiffness: f64,
+    /// Rest when every body's force (and torque / R) is below this × the mean force.
+    pub tolerance: f64,
+    /// Give up after this many steps.
+    pub max_steps: u64,
+    /// Largest distance any point of a body may move in one step.
+    pub max_move: f64,
+    /// Overlaps at or below this count as touching, not pressing: a state whose
+    /// largest overlap is this small is at rest (Hertz forces vanish as δ^{3/2}, so an
+    /// unjammed state sheds its last overlaps only algebraically slowly).
+    pub rest_depth: f64,
+    /// The relaxer.
+    pub relaxer: Relaxer,
+}
+
+/// What a relaxation did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelaxOutcome {
+    /// Steps taken (force evaluations for FIRE; accepted steps for overdamped).
+    pub steps: u64,
+    /// Whether the rest criterion was met.
+    pub converged: bool,
+    /// Forces at the final state.
+    pub forces: Forces,
+    /// Number of contact points at the final state.
+    pub contacts: usize,
+    /// Contact points per body at the final state.
+    pub per_body: Vec<u32>,
+    /// The final contact network.
+    pub network: Vec<super::forces::PairContact>,
+}
+
+/// Per-body constants: radius of gyration about the origin and bounding radius.
+fn body_scales(sys: &System) -> (Vec<f64>, Vec<f64>) {
+    let g: Vec<f64> = sys
+        .species
+        .iter()
+        .map(|&s| {
+            let sh = &sys.shapes[s as usize];
+            let c = sh.centroid();
+            let j = sh.inertia() + sh.area() * (c[0] * c[0] + c[1] * c[1]);
+            (j / sh.area()).sqrt().max(1e-12)
+        })
+        .collect();
+    let r: Vec<f64> = sys
+        .species
+        .iter()
+        .map(|&s| sys.shapes[s as usize].bounding_radius())
+        .collect();
+    (g, r)
+}
+
+fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize) -> bool {
+    if contacts == 0 || f.max_depth <= spec.rest_depth {
+        return true;
+    }
+    let tol = spec.tolerance;
+    let lim = tol * f.mean_force;
+    f.force
+        .iter()
+        .zip(&f.torque)
+        .zip(r)
+        .all(|((fv, t), rr)| fv[0].hypot(fv[1]) <= lim && t.abs() / rr <= lim)
+}
+
+type Net = Vec<super::forces::PairContact>;
+
+fn evaluate(sys: &System, k: f64) -> Result<(Forces, usize, Net)> {
+    let net = sys.network()?;
+    let f = hertz(&net, &sys.poses, k);
+    Ok((f, net.len(), net))
+}
+
+fn per_body(net: &Net, n: usize) -> Vec<u32> {
+    let mut per = vec![0u32; n];
+    for c in net {
+        per[c.i as usize] += 1;
+        per[c.j as usize] += 1;
+    }
+    per
+}
+
+fn wrap(sys: &mut System) {
+    let (lx, ly) = (sys.pbox.lx, sys.pbox.ly);
+    for p in sys.poses.iter_mut() {
+        p.x = p.x.rem_euclid(lx);
+        p.y = p.y.rem_euclid(ly);
+        if p.x >= lx {
+            p.x = 0.0;
+        }
+        if p.y >= ly {
+            p.y = 0.0;
+        }
+    }
+}
+
+/// Moves every body by `dt` × its generalised velocity `v` (q-space), wrapped.
+fn advance(poses: &[Pose], v: &[[f64; 3]], g: &[f64], dt: f64) -> Vec<Pose> {
+    poses
+        .iter()
+        .zip(v)
+        .zip(g)
+        .map(|((p, v), g)| Pose::new(p.x + dt * v[0], p.y + dt * v[1], p.angle + dt * v[2] / g))
+        .collect()
+}
+
+/// Fastest point speed for generalised velocity v: |v_xy| + R |v_θ| / g.
+fn point_speed(v: &[[f64; 3]], g: &[f64], r: &[f64]) -> f64 {
+    v.iter()
+        .zip(g)
+        .zip(r)
+        .map(|((v, g), r)| v[0].hypot(v[1]) + r * v[2].abs() / g)
+        .fold(0.0, f64::max)
+}
+
+fn generalised(f: &Forces, g: &[f64]) -> Vec<[f64; 3]> {
+    f.force
+        .iter()
+        .zip(&f.torque)
+        .zip(g)
+        .map(|((fv, t), g)| [fv[0], fv[1], t / g])
+        .collect()
+}
+
+/// Relaxes `sys` in place until rest or `max_steps`.
+pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
+    if !(spec.stiffness.is_finite() && spec.stiffness > 0.0) {
+        return Err(SespError::invalid(
+            "stiffness",
+            spec.stiffness,
+            "finite and > 0",
+        ));
+    }
+    if !(spec.tolerance.is_finite() && spec.tolerance > 0.0) {
+        return Err(SespError::invalid(
+            "tolerance",
+            spec.tolerance,
+            "finite and > 0",
+        ));
+    }
+    if !(spec.max_move.is_finite() && spec.max_move > 0.0) {
+        return Err(SespError::invalid(
+            "max_move",
+            spec.max_move,
+            "finite and > 0",
+        ));
+    }
+    wrap(sys);
+    let (g, r) = body_scales(sys);
+    let k = spec.stiffness;
+    let (mut f, mut nc, mut net) = evaluate(sys, k)?;
+    let mut steps = 0u64;
+    match spec.relaxer {
+        Relaxer::Overdamped => {
+            // dt in units where a unit force moves a body by dt; start where the
+            // largest force moves a point by max_move, then adapt.
+            let mut dt = f64::INFINITY;
+            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc) {
+                let v = generalised(&f, &g);
+                let speed = point_speed(&v, &g, &r);
+                let mut step = dt.min(spec.max_move / speed.max(1e-300));
+                loop {
+                    let trial = advance(&sys.poses, &v, &g, step);
+                    let old = std::mem::replace(&mut sys.poses, trial);
+                    let (f2, nc2, net2) = evaluate(sys, k)?;
+                    if f2.energy <= f.energy {
+                        f = f2;
+                        nc = nc2;
+                        net = net2;
+                        dt = 1.5 * step;
+                        break;
+                    }
+                    sys.poses = old;
+                    step *= 0.5;
+                    if step < 1e-300 {
+                        // No downhill step exists at this precision: this is rest.
+                        return Ok(RelaxOutcome {
+                            steps,
+                            converged: true,
+                            forces: f,
+                            contacts: nc,
+                            per_body: per_body(&net, sys.poses.len()),
+                            network: net,
+                        });
+                    }
+                }
+                steps += 1;
+                wrap(sys);
+            }
+        }
+        Relaxer::Fire => {
+            let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5u32, 1.1, 0.5, 0.1, 0.99);
+            let mut v = vec![[0.0f64; 3]; sys.poses.len()];
+            // Time unit: unit mass per q; a contact of stiffness K oscillates with
+            // period 2π / √K, K ≤ 1.5 k √δ per contact. Start and cap dt from that.
+            let stiff = |f: &Forces| {
+                let depth = f.max_depth.max(1e-3 * spec.max_move);
+                1.5 * k * depth.sqrt() * 6.0 * 2.0
+            };
+            let mut dt_max = 0.3 / stiff(&f).sqrt();
+            let mut dt = 0.1 * dt_max;
+            let mut alpha = alpha0;
+            let mut positive = 0u32;
+            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc) {
+                let fg = generalised(&f, &g);
+                let p: f64 = v
+                    .iter()
+                    .zip(&fg)
+                    .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+                    .sum();
+                if p > 0.0 {
+                    let vn = v
+                        .iter()
+                        .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                        .sum::<f64>()
+                        .sqrt();
+                    let fnorm = fg
+                        .iter()
+                        .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                        .sum::<f64>()
+                        .sqrt();
+                    if fnorm > 0.0 {
+                        for (a, b) in v.iter_mut().zip(&fg) {
+                            for d in 0..3 {
+                                a[d] = (1.0 - alpha) * a[d] + alpha * vn * b[d] / fnorm;
+                            }
+                        }
+                    }
+                    positive += 1;
+                    if positive > n_min {
+                        dt = (dt * f_inc).min(dt_max);
+                        alpha *= f_alpha;
+                    }
+                } else {
+                    v.iter_mut().for_each(|a| *a = [0.0; 3]);
+                    dt *= f_dec;
+                    alpha = alpha0;
+                    positive = 0;
+                }
+                // semi-implicit Euler: v += dt F, then move (capped)
+                for (a, b) in v.iter_mut().zip(&fg) {
+                    for d in 0..3 {
+                        a[d] += dt * b[d];
+                    }
+                }
+                let speed = point_speed(&v, &g, &r);
+                let step = dt.min(spec.max_move / speed.max(1e-300));
+                sys.poses = advance(&sys.poses, &v, &g, step);
+                wrap(sys);
+                let (f2, nc2, net2) = evaluate(sys, k)?;
+                f = f2;
+                nc = nc2;
+                net = net2;
+                // the stiffest contact sets how long a step may be
+                dt_max = 0.3 / stiff(&f).sqrt();
+                dt = dt.min(dt_max);
+                steps += 1;
+            }
+        }
+    }
+    let converged = at_rest(&f, &r, spec, nc);
+    Ok(RelaxOutcome {
+        steps,
+        converged,
+        forces: f,
+        contacts: nc,
+        per_body: per_body(&net, sys.poses.len()),
+        network: net,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{PeriodicBox, Shape};
+
+    fn spec(relaxer: Relaxer) -> RelaxSpec {
+        RelaxSpec {
+            stiffness: 1.0,
+            tolerance: 1e-4,
+            max_steps: 100_000,
+            max_move: 0.05,
+            rest_depth: 1e-9,
+            relaxer,
+        }
+    }
+
+    #[test]
+    fn deep_overlaps_relax_without_blowing_up() {
+        // 30 disks piled in a corner of a roomy box: deep overlaps, some coincident-ish
+        let shapes = [Shape::disk(0.5).unwrap()];
+        let species = vec![0u32; 30];
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+            let poses: Vec<Pose> = (0..30)
+                .map(|k| {
+                    Pose::new(
+                        1.0 + 0.05 * (k % 6) as f64,
+                        1.0 + 0.07 * (k / 6) as f64,
+                        0.0,
+                    )
+                })
+                .collect();
+            let mut sys = System {
+                shapes: &shapes,
+                species: &species,
+                poses,
+                pbox: PeriodicBox::new(12.0, 12.0).unwrap(),
+            };
+            let out = relax(&mut sys, &spec(relaxer)).unwrap();
+            assert!(sys.poses.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
+            assert!(out.converged, "{relaxer:?}");
+            assert!(
+                out.forces.max_depth <= 1e-9,
+                "{relaxer:?}: {}",
+                out.forces.max_depth
+            );
+        }
+    }
+
+    #[test]
+    fn crossing_semicircles_separate() {
+        let shapes = [Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-3)).unwrap()];
+        let species = vec![0u32; 2];
+        // Crossing centre lines (turned and shifted) separate. The perfectly nested
+        // pair (same orientation, shifted by half a thickness) does not yet: both
+        // relaxers stall with the centre lines crossing at the tips (open, issue #5).
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+            for b in [Pose::new(3.3, 3.2, 1.3), Pose::new(3.6, 2.4, 2.5)] {
+                let mut sys = System {
+                    shapes: &shapes,
+                    species: &species,
+                    poses: vec![Pose::new(3.0, 3.0, 0.0), b],
+                    pbox: PeriodicBox::new(8.0, 8.0).unwrap(),
+                };
+                let out = relax(&mut sys, &spec(relaxer)).unwrap();
+                assert!(
+                    out.converged && out.forces.max_depth <= 1e-9,
+                    "{relaxer:?} {b:?}"
+                );
+            }
+        }
+    }
+}

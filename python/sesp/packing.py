@@ -1,0 +1,257 @@
+"""Packings by quasi-static compression with Hertzian contacts (the paper's third method).
+
+Particles start as a random dispersion at ``phi_start`` (random sequential addition);
+the box is then compressed affinely in increments of ``phi_step`` and after each the
+system relaxes to rest (FIRE by default, or overdamped motion), contacts repelling
+with F = k δ^{3/2}. Near two transitions the increment is bisected down to
+``precision``:
+
+- **RLP** here is the *jamming onset*: the first relaxed state that keeps a
+  force-balanced contact network, P / k > ``onset_pressure``. (The paper's RLP is where
+  the largest rigid cluster spans the box; until the pebble game is wired into the
+  runs, ``PackingRun.rlp`` is the pressure onset and ``rlp_method`` says so.)
+- **RCP**: the last relaxed state whose largest overlap stays below ``rcp_overlap`` x
+  the thinnest thickness (default 0.05: a 5 % indentation is where Hertz contacts on a
+  thin wall stop being a small-strain law).
+
+Each accepted increment is a row of ``PackingRun.table``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+from . import _convert, _sesp
+from ._progress import progress_callback
+from .configuration import Configuration, shape_list
+from .dispersion import disperse
+from .errors import Interrupted, ParameterError
+from .pairwise import count, seed_value
+
+RELAXERS = ("fire", "overdamped")
+
+
+class PackingRun:
+    """The outcome of :func:`pack`.
+
+    Attributes:
+        table: one row per accepted increment: ``phi, number_density, z, z_nonrattler,
+            rattler_fraction, pressure, energy, max_overlap, steps, seconds, converged,
+            jammed`` (``max_overlap`` in units of the thinnest thickness).
+        rlp, rcp: packing fractions (NaN where not reached).
+        rlp_method: how ``rlp`` was found ("pressure onset").
+        frames: Configurations by label: ``"start"``, ``"rlp"``, ``"rcp"`` (when
+            reached) and ``"last"``.
+        contacts: per frame label, a Polars table of its contact points (i, j, point,
+            normal, depth, branch vector).
+        parameters: what was run.
+    """
+
+    def __init__(self, raw: dict, shapes, species, start: Configuration, parameters: dict):
+        rows = raw["rows"]
+        self.table = pl.DataFrame(rows).with_columns(
+            pl.col("steps").cast(pl.Int64),
+            pl.col("converged").cast(pl.Boolean),
+            pl.col("jammed").cast(pl.Boolean),
+        )
+        self.parameters = parameters
+        self.rlp_method = "pressure onset"
+        self.frames: dict[str, Configuration] = {"start": start}
+        self.contacts: dict[str, pl.DataFrame] = {}
+        for label, key in (("rlp", "onset"), ("rcp", "rcp"), ("last", "last")):
+            f = raw[key]
+            if f is None:
+                continue
+            prov = dict(parameters, method="pack", frame=label, phi=f["phi"])
+            self.frames[label] = Configuration(f["poses"], shapes, f["box"], species, prov)
+            self.contacts[label] = pl.DataFrame(
+                {
+                    "i": f["i"],
+                    "j": f["j"],
+                    "x": f["point"][:, 0],
+                    "y": f["point"][:, 1],
+                    "nx": f["normal"][:, 0],
+                    "ny": f["normal"][:, 1],
+                    "depth": f["depth"],
+                    "bx": f["branch"][:, 0],
+                    "by": f["branch"][:, 1],
+                }
+            )
+        self.rlp = raw["onset"]["phi"] if raw["onset"] is not None else math.nan
+        self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
+        self.interrupted = bool(raw["interrupted"])
+
+    def write_parquet(self, path: str | Path) -> Path:
+        """Writes the table with the parameters, rlp, rcp and the frames (as JSON) in
+        the file metadata under ``sesp``."""
+        path = Path(path)
+        meta = {
+            "sesp_version": _sesp.__version__,
+            "kind": "packing",
+            "parameters": self.parameters,
+            "rlp": self.rlp,
+            "rcp": self.rcp,
+            "rlp_method": self.rlp_method,
+            "frames": {
+                k: {"poses": c.poses.tolist(), "box": list(c.box), "species": c.species.tolist()}
+                for k, c in self.frames.items()
+            },
+            "shapes": [s.to_dict() for s in self.frames["start"].shapes],
+        }
+        self.table.write_parquet(path, metadata={"sesp": json.dumps(meta)})
+        return path
+
+    def summary(self) -> str:
+        last = self.table.row(-1, named=True)
+        return (
+            f"RLP ({self.rlp_method}) φ = {self.rlp:.4f}, RCP φ = {self.rcp:.4f}; "
+            f"{len(self.table)} increments, z_nr at RLP = {self._z_at(self.rlp):.3f}, "
+            f"{self.table['seconds'].sum():.1f} s; last φ = {last['phi']:.4f}"
+        )
+
+    def _z_at(self, phi: float) -> float:
+        if math.isnan(phi):
+            return math.nan
+        t = self.table.filter((pl.col("phi") - phi).abs() < 1e-12)
+        return float(t["z_nonrattler"][0]) if len(t) else math.nan
+
+    def __repr__(self) -> str:
+        return f"<PackingRun {self.summary()}>"
+
+
+def pack(
+    shapes,
+    counts,
+    seed: int = 0,
+    phi_start: float = 0.1,
+    phi_step: float = 0.02,
+    precision: float = 1e-3,
+    stiffness: float = 1.0,
+    tolerance: float = 1e-4,
+    relaxer: str = "fire",
+    max_steps: int = 200_000,
+    rcp_overlap: float = 0.05,
+    onset_pressure: float = 1e-7,
+    phi_max: float = 0.95,
+    progress=None,
+) -> PackingRun:
+    """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
+    and beyond; see the module docs.
+
+    Args:
+        shapes: a :class:`Shape` or a list (a mixture, e.g. bidisperse disks).
+        counts: particles per shape (an int for one shape).
+        seed: seed of the starting dispersion; the run is deterministic for a seed.
+        phi_start: packing fraction of the starting dispersion (below what RSA reaches).
+        phi_step, precision: increment away from / at the transitions.
+        stiffness: Hertz k (F = k δ^{3/2}).
+        tolerance: rest when every body's net force (and torque / bounding radius) is
+            below this times the mean contact force.
+        relaxer: ``"fire"`` (default: measured 2-3x faster to rest) or ``"overdamped"``
+            (velocity ∝ force; the energy never rises).
+        max_steps: relaxation steps per increment before giving up (the row then says
+            ``converged = False``).
+        rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
+        onset_pressure: jamming onset criterion, P / k.
+        phi_max: stop here if RCP was not reached.
+        progress: None (a bar for runs of 200+ particles), True/False, or a callable.
+
+    Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
+    ``partial`` is the PackingRun so far.
+    """
+    shapes = shape_list(shapes)
+    if isinstance(counts, int | np.integer) and not isinstance(counts, bool):
+        counts = [int(counts)]
+    c = np.asarray(counts)
+    if c.shape != (len(shapes),) or not np.issubdtype(c.dtype, np.integer) or np.any(c < 0):
+        raise ParameterError(
+            f"counts = {counts!r} must be {len(shapes)} non-negative integers, one per shape"
+        )
+    if c.sum() < 2:
+        raise ParameterError(f"counts = {counts!r}: a packing needs at least 2 particles")
+    seed = seed_value(seed)
+    for name, v in (
+        ("phi_start", phi_start),
+        ("phi_step", phi_step),
+        ("precision", precision),
+        ("phi_max", phi_max),
+    ):
+        v = _convert.real(name, v)
+        if not 0 < v < 1:
+            raise ParameterError(f"{name} = {v!r} is out of range: 0 < {name} < 1")
+    for name, v in (
+        ("stiffness", stiffness),
+        ("tolerance", tolerance),
+        ("rcp_overlap", rcp_overlap),
+        ("onset_pressure", onset_pressure),
+    ):
+        v = _convert.real(name, v)
+        if not (math.isfinite(v) and v > 0):
+            raise ParameterError(f"{name} = {v!r} must be finite and > 0")
+    if relaxer not in RELAXERS:
+        raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
+    steps = count("max_steps", max_steps)
+    area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
+    side = math.sqrt(area / phi_start)
+    start = disperse(
+        shapes, side, counts=[int(k) for k in c], seed=seed, max_failures=10**6, progress=False
+    )
+    if start.stop_reason != "counts":
+        raise ParameterError(
+            f"phi_start = {phi_start!r} is above what random sequential addition reached "
+            f"for these shapes (φ = {start.packing_fraction:.4f} at saturation); lower it"
+        )
+    thin = min(s.thickness for s in shapes)
+    parameters = {
+        "counts": [int(k) for k in c],
+        "seed": seed,
+        "phi_start": phi_start,
+        "phi_step": phi_step,
+        "precision": precision,
+        "stiffness": stiffness,
+        "tolerance": tolerance,
+        "relaxer": relaxer,
+        "max_steps": steps,
+        "rcp_overlap": rcp_overlap,
+        "onset_pressure": onset_pressure,
+        "phi_max": phi_max,
+        "sesp_version": _sesp.__version__,
+    }
+    t0 = time.perf_counter()
+    with progress_callback(progress, 0, int(c.sum()) >= 200, "pack", "increments", "φ") as cb:
+        raw = _sesp.pack(
+            [s._native for s in shapes],
+            [int(v) for v in start.species],
+            start.poses,
+            start.box,
+            float(stiffness),
+            float(tolerance),
+            steps,
+            0.05 * thin,
+            1e-9 * thin,
+            relaxer,
+            float(phi_step),
+            float(precision),
+            float(onset_pressure),
+            float(rcp_overlap),
+            float(phi_max),
+            cb,
+        )
+    parameters["seconds"] = time.perf_counter() - t0
+    run = PackingRun(raw, shapes, start.species, start, parameters)
+    failure = raw["failure"]
+    if failure is not None:
+        if isinstance(failure, KeyboardInterrupt):
+            raise Interrupted(
+                f"packing interrupted at φ = {run.table['phi'][-1]:.4f}; "
+                "the run so far is in .partial",
+                run,
+            ) from failure
+        raise failure
+    return run
