@@ -93,3 +93,25 @@ def test_write_parquet(tmp_path):
     assert meta["kind"] == "packing" and meta["parameters"]["seed"] == 2
     assert np.allclose(meta["frames"]["last"]["poses"], run.frames["last"].poses)
     assert pl.read_parquet(path).equals(run.table)
+
+
+def test_cli_pack(tmp_path):
+    out = tmp_path / "pack.parquet"
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sesp",
+            "pack",
+            "--disks",
+            "--count",
+            "24",
+            "--quiet",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert res.stdout.startswith("RLP (pressure onset)") and out.stat().st_size > 1000

@@ -170,6 +170,45 @@ def _disperse(args: argparse.Namespace) -> int:
     return 130 if conf.stop_reason == "interrupted" else 0
 
 
+def _pack(args: argparse.Namespace) -> int:
+    from . import _convert
+    from .errors import Interrupted
+    from .packing import pack
+    from .shape import Shape
+
+    if args.disks:
+        shapes = [Shape.disk(0.5), Shape.disk(0.7)]
+        counts = [args.count // 2, args.count - args.count // 2]
+    else:
+        if args.n is None or args.psi is None:
+            print("sesp: error: give --n and --psi (or --disks)", file=sys.stderr)
+            return 2
+        shapes = [
+            Shape.sesp(_convert.real("n", args.n), _convert.angle("psi", args.psi), args.thickness)
+        ]
+        counts = [args.count]
+
+    try:
+        run = pack(
+            shapes,
+            counts,
+            seed=args.seed,
+            phi_start=args.phi_start,
+            phi_step=args.phi_step,
+            precision=args.precision,
+            relaxer=args.relaxer,
+            progress=not args.quiet,
+        )
+    except Interrupted as stop:
+        run = stop.partial
+        print("sesp: interrupted; keeping the increments done", file=sys.stderr)
+    text = run.summary()
+    if args.out:
+        text += f" -> {run.write_parquet(args.out)}"
+    print(text)
+    return 130 if run.interrupted else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sesp`` command."""
     p = argparse.ArgumentParser(prog="sesp", description="Packings and dispersions of SeSPs.")
@@ -223,6 +262,26 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", default=None, help="PNG of the configuration")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_disperse)
+
+    k = sub.add_parser(
+        "pack",
+        help="quasi-static compression to jamming (RLP by pressure onset) and RCP",
+        description="Compress a random dispersion with Hertzian contacts, relaxing to rest "
+        "after each increment; prints RLP, RCP and z; --out writes the per-increment table.",
+    )
+    k.add_argument("--n", type=float, default=None, help="superellipse exponent (m = n)")
+    k.add_argument("--psi", default=None, help="aperture: radians or e.g. '180deg'")
+    k.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
+    k.add_argument("--disks", action="store_true", help="bidisperse disks 1:1.4 instead")
+    k.add_argument("--count", type=int, default=256, help="particles (default 256)")
+    k.add_argument("--seed", type=int, default=0)
+    k.add_argument("--phi-start", type=float, default=0.1)
+    k.add_argument("--phi-step", type=float, default=0.02)
+    k.add_argument("--precision", type=float, default=1e-3)
+    k.add_argument("--relaxer", choices=["fire", "overdamped"], default="fire")
+    k.add_argument("--out", default=None, help="Parquet file for the table + frames")
+    k.add_argument("--quiet", action="store_true", help="no progress bar")
+    k.set_defaults(func=_pack)
     return p
 
 
