@@ -1,9 +1,10 @@
 """The ``sesp`` command line.
 
 ``sesp demo`` builds a grid of SeSPs, checks overlaps of random pairs, and writes a
-figure of the shapes with a table of their properties. ``sesp pair`` runs the pairwise
-Monte Carlo of one shape and writes its samples and excluded area to Parquet. Later
-stages (dispersions, packings, the whole study) add their own subcommands here.
+figure of the shapes with a table of their properties, then takes semicircles through
+the pipeline: pairwise SODA plot and maps, a dispersion and its g(r).
+``sesp pair`` (pairwise Monte Carlo), ``sesp disperse`` (random sequential addition) and
+``sesp pack`` (compression to jamming) run one method each and write Parquet.
 """
 
 from __future__ import annotations
@@ -87,7 +88,51 @@ def _demo(args: argparse.Namespace) -> int:
     (out / "shapes.txt").write_text(table + "\n")
     print(table)
     print(f"wrote {fig_path} and {out / 'shapes.txt'} ({args.pairs} random pairs per shape)")
+    _demo_pipeline(out, args.thickness, args.seed)
     return 0
+
+
+def _demo_pipeline(out: Path, thickness: float, seed: int) -> None:
+    """Semicircles from shape to figures: pairwise SODA and its decomposition, a
+    dispersion and its g(r)."""
+    import matplotlib.pyplot as plt
+
+    from . import analysis, plot
+    from .dispersion import disperse
+    from .pairwise import pairwise
+    from .shape import Shape
+
+    semi = Shape.sesp(2, math.pi, thickness)
+    r = pairwise(semi, 1_000_000, seed=seed, progress=False)
+    print(r.summary())
+    table = analysis.soda(r)
+    fig, ax = plt.subplots(figsize=(5.2, 4.4), constrained_layout=True)
+    plot.soda(table, shape=semi, ax=ax, size=0.3)
+    ax.set_title("pairwise SODA, n = 2, ψ = π")
+    fig.savefig(out / "soda.png", dpi=110)
+    fig = plot.decomposed_soda(
+        analysis.orientation_map(table, pixels=300),
+        analysis.density_map(table, pixels=300),
+        shape=semi,
+    )
+    fig.savefig(out / "soda_maps.png", dpi=110)
+    conf = disperse(semi, 30, max_failures=20_000, seed=seed, progress=False)
+    print(
+        f"dispersion: N = {conf.n}, φ = {conf.packing_fraction:.4f} ({conf.stop_reason} after "
+        f"{conf.attempts:,} attempts)"
+    )
+    ax = conf.plot()
+    ax.figure.savefig(out / "dispersion.png", dpi=110)
+    ax = plot.gofr(
+        [analysis.gofr(conf, r_max=6, bins=60), analysis.gofr(r, bins=48)],
+        labels=["dispersion", "pairwise"],
+    )
+    ax.figure.savefig(out / "gofr.png", dpi=110)
+    plt.close("all")
+    print(
+        f"wrote {out / 'soda.png'}, {out / 'soda_maps.png'}, {out / 'dispersion.png'}, "
+        f"{out / 'gofr.png'}"
+    )
 
 
 def _pair(args: argparse.Namespace) -> int:
