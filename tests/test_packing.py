@@ -115,3 +115,17 @@ def test_cli_pack(tmp_path):
         check=True,
     )
     assert res.stdout.startswith("RLP (pressure onset)") and out.stat().st_size > 1000
+
+
+def test_jammed_disks_have_a_spanning_rigid_cluster():
+    """At the jamming onset the non-rattlers form a rigid cluster that wraps the box
+    both ways ((2, 3) game on the centres), with z_nr near the isostatic 4."""
+    run = sesp.pack(DISKS, [32, 32], seed=0, progress=False)
+    r = run.rigidity("rlp")
+    assert r.spans == (True, True)
+    assert r.largest_cluster_fraction() > 0.8
+    assert r.rattler.sum() == round(
+        run.table.filter(run.table["phi"] == run.rlp)["rattler_fraction"][0] * 64
+    )
+    last = run.rigidity("last")
+    assert last.spans == (True, True)

@@ -128,3 +128,10 @@ def pack(
     phi_max: float,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
+def wrapping(
+    n_bodies: int,
+    bars: npt.NDArray[np.int64],
+    branch: npt.NDArray[np.float64],
+    labels: npt.NDArray[np.int64],
+    box: tuple[float, float],
+) -> list[tuple[bool, bool]]: ...

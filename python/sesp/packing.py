@@ -87,6 +87,16 @@ class PackingRun:
         self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
         self.interrupted = bool(raw["interrupted"])
 
+    def rigidity(self, label: str = "rlp"):
+        """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`)."""
+        from .rigidity import analyse
+
+        if label not in self.contacts:
+            raise ParameterError(
+                f"label = {label!r}: frames with contacts are {list(self.contacts)}"
+            )
+        return analyse(self.frames[label], self.contacts[label])
+
     def write_parquet(self, path: str | Path) -> Path:
         """Writes the table with the parameters, rlp, rcp and the frames (as JSON) in
         the file metadata under ``sesp``."""

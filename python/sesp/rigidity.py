@@ -82,3 +82,69 @@ def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  #
         k=int(k),
         l=int(l),
     )
+
+
+@dataclass(frozen=True)
+class RigidityAnalysis:
+    """Rigid clusters of a packing's contact network (see :func:`analyse`).
+
+    Attributes:
+        game: the pebble game on the non-rattlers' bars.
+        rattler: bool per body, removed before the game.
+        wraps: per cluster, (wraps along x, wraps along y) the periodic box.
+        bars: the (E, 2) bars played.
+    """
+
+    game: PebbleResult
+    rattler: np.ndarray
+    wraps: list
+    bars: np.ndarray
+
+    def largest_cluster_fraction(self) -> float:
+        return self.game.largest_cluster_fraction()
+
+    @property
+    def spans(self) -> tuple[bool, bool]:
+        """Whether the largest rigid cluster wraps the box along x and along y."""
+        return tuple(self.wraps[0]) if self.wraps else (False, False)
+
+
+def analyse(conf, contacts) -> RigidityAnalysis:
+    """Rigid clusters of a frictionless packing: each contact point is a bar (a pair
+    touching at two points gives two bars); bodies with fewer than 3 (disks) or 4
+    contacts are rattlers, removed iteratively (removing one may make its neighbours
+    rattlers). All-disk packings play the (2, 3) game on the centres with one bar per
+    touching pair (a disk's rotation is decoupled); others the (3, 3) body-bar game.
+
+    ``conf`` is a :class:`~sesp.Configuration`, ``contacts`` its contact table
+    (``PackingRun.contacts[label]``: columns i, j, bx, by)."""
+    n = conf.n
+    i = contacts["i"].to_numpy().astype(np.int64)
+    j = contacts["j"].to_numpy().astype(np.int64)
+    branch = contacts.select("bx", "by").to_numpy()
+    disks = all(len(s.vertices) == 1 for s in conf.shapes)
+    if disks and len(i):
+        _, first = np.unique(np.column_stack([i, j]), axis=0, return_index=True)
+        first = np.sort(first)
+        i, j, branch = i[first], j[first], branch[first]
+    need = 3 if disks else 4
+    alive = np.ones(n, dtype=bool)
+    keep = np.ones(len(i), dtype=bool)
+    while True:
+        counts = np.bincount(i[keep], minlength=n) + np.bincount(j[keep], minlength=n)
+        dead = alive & (counts < need)
+        if not dead.any():
+            break
+        alive &= ~dead
+        keep &= alive[i] & alive[j]
+    bars = np.column_stack([i[keep], j[keep]])
+    k, l = (2, 3) if disks else (3, 3)  # noqa: E741
+    game = pebble_game(n, bars, k, l)
+    wraps = _sesp.wrapping(
+        n,
+        np.ascontiguousarray(bars, dtype=np.int64),
+        np.ascontiguousarray(branch[keep]),
+        np.ascontiguousarray(game.bar_cluster),
+        conf.box,
+    )
+    return RigidityAnalysis(game, ~alive, wraps, bars)

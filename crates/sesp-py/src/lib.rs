@@ -749,6 +749,36 @@ fn pack<'py>(
     Ok(d)
 }
 
+/// Per cluster label, (wraps along x, wraps along y) of its bars in a periodic box.
+#[pyfunction]
+fn wrapping(
+    py: Python<'_>,
+    n_bodies: usize,
+    bars: PyReadonlyArray2<'_, i64>,
+    branch: PyReadonlyArray2<'_, f64>,
+    labels: PyReadonlyArray1<'_, i64>,
+    r#box: (f64, f64),
+) -> PyResult<Vec<(bool, bool)>> {
+    let b: Vec<[u32; 2]> = bars
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0].max(0) as u32, r[1].max(0) as u32])
+        .collect();
+    let br: Vec<[f64; 2]> = branch
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1]])
+        .collect();
+    let lab = labels.as_array().to_vec();
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let w = guarded(py, move || {
+        sesp_core::rigidity::wrapping(n_bodies, &b, &br, &lab, &bx)
+    })?;
+    Ok(w.into_iter().map(|[x, y]| (x, y)).collect())
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -768,6 +798,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(soda_maps, m)?)?;
     m.add_function(wrap_pyfunction!(pebble_game, m)?)?;
     m.add_function(wrap_pyfunction!(pack, m)?)?;
+    m.add_function(wrap_pyfunction!(wrapping, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

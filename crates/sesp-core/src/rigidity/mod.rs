@@ -1,7 +1,10 @@
 //! Rigidity: the (k, l) pebble game and rigid-cluster decomposition.
 //!
-//! Works on graphs alone (bodies and bars); the packing code turns contacts into bars.
+//! Works on graphs alone (bodies and bars, with branch vectors for the periodic
+//! spanning test); the packing code turns contacts into bars.
 
 pub mod pebble;
+pub mod spanning;
 
 pub use pebble::{pebble_game, PebbleGame};
+pub use spanning::wrapping;
