@@ -565,16 +565,8 @@ fn pixels<T>(shape: (usize, usize), v: Vec<T>) -> Array2<T> {
     Array2::from_shape_vec(shape, v).expect("the core returns rows × columns pixels")
 }
 
-/// The (k, l) pebble game (see `sesp.rigidity.pebble_game`): dict of independent,
-/// floppy_modes, bar_cluster, body_cluster, cluster_sizes.
-#[pyfunction]
-fn pebble_game<'py>(
-    py: Python<'py>,
-    n_bodies: usize,
-    bars: PyReadonlyArray2<'py, i64>,
-    k: u32,
-    l: u32,
-) -> PyResult<Bound<'py, PyDict>> {
+/// Reads an (E, 2) integer array of body indices, each in [0, n) (checked by the core).
+fn bar_list(py: Python<'_>, bars: &PyReadonlyArray2<'_, i64>, n: usize) -> PyResult<Vec<[u32; 2]>> {
     let shape = bars.shape();
     if shape[1] != 2 {
         return Err(param(
@@ -594,11 +586,25 @@ fn pebble_game<'py>(
                     py,
                     "bars",
                     format!("row {e}: [{}, {}]", row[0], row[1]),
-                    &format!("body indices in [0, {n_bodies})"),
+                    &format!("body indices in [0, {n})"),
                 ))
             }
         }
     }
+    Ok(list)
+}
+
+/// The (k, l) pebble game (see `sesp.rigidity.pebble_game`): dict of independent,
+/// floppy_modes, bar_cluster, body_cluster, cluster_sizes.
+#[pyfunction]
+fn pebble_game<'py>(
+    py: Python<'py>,
+    n_bodies: usize,
+    bars: PyReadonlyArray2<'py, i64>,
+    k: u32,
+    l: u32,
+) -> PyResult<Bound<'py, PyDict>> {
+    let list = bar_list(py, &bars, n_bodies)?;
     let r = guarded(py, move || {
         sesp_core::rigidity::pebble_game(n_bodies, &list, k, l)
     })?;
@@ -759,12 +765,7 @@ fn wrapping(
     labels: PyReadonlyArray1<'_, i64>,
     r#box: (f64, f64),
 ) -> PyResult<Vec<(bool, bool)>> {
-    let b: Vec<[u32; 2]> = bars
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| [r[0].max(0) as u32, r[1].max(0) as u32])
-        .collect();
+    let b = bar_list(py, &bars, n_bodies)?;
     let br: Vec<[f64; 2]> = branch
         .as_array()
         .rows()
