@@ -1,0 +1,72 @@
+//! Criterion group `md`: one contact-network + Hertz force evaluation of bidisperse
+//! disks (1:1.4) and of semicircles (n = 2, ψ = π, t = 0.2) affinely compressed from a
+//! random dispersion to φ = 0.8 (disks) / 0.35 (semicircles), N ∈ {100, 500, 2000, 10⁴}.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use sesp_core::dynamics::{hertz, System};
+use sesp_core::geometry::{PeriodicBox, Pose, Shape};
+use sesp_core::sampling::streams::Unwatched;
+use sesp_core::sampling::{rsa, RsaSpec};
+use std::f64::consts::PI;
+
+/// A dispersion at φ = 0.1 squeezed affinely to `phi` (overlapping, as mid-compression).
+fn squeezed(shapes: &[Shape], counts: Vec<u64>, phi: f64) -> (Vec<u32>, Vec<Pose>, PeriodicBox) {
+    let area: f64 = counts
+        .iter()
+        .zip(shapes)
+        .map(|(&k, s)| k as f64 * s.area())
+        .sum();
+    let side = (area / 0.1).sqrt();
+    let bx = PeriodicBox::new(side, side).unwrap();
+    let spec = RsaSpec {
+        target_fraction: None,
+        max_failures: 1_000_000,
+        max_attempts: None,
+        seed: 1,
+        counts: Some(counts),
+    };
+    let r = rsa(shapes, &bx, &spec, &mut Unwatched).unwrap();
+    let s = (0.1 / phi).sqrt();
+    let poses = r
+        .poses
+        .iter()
+        .map(|p| Pose::new(p.x * s, p.y * s, p.angle))
+        .collect();
+    (
+        r.species,
+        poses,
+        PeriodicBox::new(side * s, side * s).unwrap(),
+    )
+}
+
+fn bench_md(c: &mut Criterion) {
+    let mut g = c.benchmark_group("md");
+    g.sample_size(10);
+    let disks = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+    let semi = [Shape::sesp(2.0, PI, 0.2, None, 1.0, None).unwrap()];
+    for n in [100u64, 500, 2000, 10_000] {
+        for (label, shapes, counts, phi) in [
+            ("disks", &disks[..], vec![n / 2, n - n / 2], 0.8),
+            ("semicircles", &semi[..], vec![n], 0.35),
+        ] {
+            if label == "semicircles" && n > 2000 {
+                continue;
+            }
+            let (species, poses, pbox) = squeezed(shapes, counts, phi);
+            let sys = System {
+                shapes,
+                species: &species,
+                poses,
+                pbox,
+            };
+            g.throughput(Throughput::Elements(n));
+            g.bench_with_input(BenchmarkId::new(label, format!("n={n}")), &sys, |b, sys| {
+                b.iter(|| hertz(&sys.network().unwrap(), &sys.poses, 1.0))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_md);
+criterion_main!(benches);
