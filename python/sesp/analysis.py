@@ -27,7 +27,7 @@ import polars as pl
 from . import _convert, _sesp
 from .configuration import Configuration
 from .errors import ParameterError
-from .pairwise import PairResult, count
+from .pairwise import PairResult
 
 
 def _frames(data) -> list[Configuration]:
@@ -59,7 +59,7 @@ def gofr(data, r_max: float | None = None, bins: int = 100) -> pl.DataFrame:
         t = data.allowed_fraction_by_radius(bins)
         return t.select("r_lo", "r_hi", "r", pl.col("allowed_fraction").alias("g"), "stderr")
     frames = _frames(data)
-    b = count("bins", bins)
+    b = _convert.count("bins", bins)
     r_max = _default_r_max(frames) if r_max is None else _convert.real("r_max", r_max)
     edges = np.linspace(0.0, r_max, b + 1)
     shell = math.pi * (edges[1:] ** 2 - edges[:-1] ** 2)
@@ -136,9 +136,9 @@ def _sums(table: pl.DataFrame, extent, pixels, radius):
         extent = (-half, half, -half, half)
     extent = tuple(float(v) for v in extent)
     if isinstance(pixels, int | np.integer):
-        nx = ny = count("pixels", pixels)
+        nx = ny = _convert.count("pixels", pixels)
     else:
-        nx, ny = (count("pixels", p) for p in pixels)
+        nx, ny = (_convert.count("pixels", p) for p in pixels)
     radius = (extent[1] - extent[0]) / 40 if radius is None else _convert.real("radius", radius)
     n, c, s = _sesp.soda_maps(x, y, t, list(extent), nx, ny, radius)
     return extent, radius, n.astype(np.float64), c, s

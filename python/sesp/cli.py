@@ -135,20 +135,27 @@ def _demo_pipeline(out: Path, thickness: float, seed: int) -> None:
     )
 
 
-def _pair(args: argparse.Namespace) -> int:
+def _sesp_shape(args: argparse.Namespace, tolerance: bool = True):
+    """The SeSP the --n, --psi, --thickness (and --tolerance) flags describe."""
     from . import _convert
-    from .pairwise import count, pairwise
     from .shape import Shape
 
-    shape = Shape.sesp(
+    return Shape.sesp(
         _convert.real("n", args.n),
         _convert.angle("psi", args.psi),
         args.thickness,
-        tolerance=args.tolerance,
+        tolerance=args.tolerance if tolerance else None,
     )
+
+
+def _pair(args: argparse.Namespace) -> int:
+    from . import _convert
+    from .pairwise import pairwise
+
+    shape = _sesp_shape(args)
     r = pairwise(
         shape,
-        count("samples", args.samples),
+        _convert.count("samples", args.samples),
         seed=args.seed,
         keep=args.keep,
         sampler=args.sampler,
@@ -167,25 +174,18 @@ def _disperse(args: argparse.Namespace) -> int:
     from . import _convert
     from .dispersion import disperse
     from .errors import Interrupted
-    from .pairwise import count
-    from .shape import Shape
 
-    shape = Shape.sesp(
-        _convert.real("n", args.n),
-        _convert.angle("psi", args.psi),
-        args.thickness,
-        tolerance=args.tolerance,
-    )
+    shape = _sesp_shape(args)
     box = args.box if len(args.box) == 2 else args.box[0]
     try:
         conf = disperse(
             shape,
             box,
             target_fraction=args.target,
-            max_failures=count("max_failures", args.max_failures),
+            max_failures=_convert.count("max_failures", args.max_failures),
             max_attempts=None
             if args.max_attempts is None
-            else count("max_attempts", args.max_attempts),
+            else _convert.count("max_attempts", args.max_attempts),
             seed=args.seed,
             progress=not args.quiet,
         )
@@ -216,7 +216,6 @@ def _disperse(args: argparse.Namespace) -> int:
 
 
 def _pack(args: argparse.Namespace) -> int:
-    from . import _convert
     from .errors import Interrupted
     from .packing import pack
     from .shape import Shape
@@ -228,9 +227,7 @@ def _pack(args: argparse.Namespace) -> int:
         if args.n is None or args.psi is None:
             print("sesp: error: give --n and --psi (or --disks)", file=sys.stderr)
             return 2
-        shapes = [
-            Shape.sesp(_convert.real("n", args.n), _convert.angle("psi", args.psi), args.thickness)
-        ]
+        shapes = [_sesp_shape(args, tolerance=False)]
         counts = [args.count]
 
     try:

@@ -31,14 +31,6 @@ def shape_list(shapes: object) -> list[Shape]:
     raise ParameterError("shapes must be a sesp.Shape or a non-empty list of them")
 
 
-def box_sides(value: object) -> tuple[float, float]:
-    """A periodic box: L (square) or (Lx, Ly), finite and positive."""
-    b = _convert.box(value)
-    if b is None or not all(math.isfinite(v) and v > 0 for v in b):
-        raise ParameterError(f"box = {value!r} must be L or (Lx, Ly) with finite sides > 0")
-    return b
-
-
 class Configuration:
     """Particles in a periodic box [0, Lx) x [0, Ly).
 
@@ -58,7 +50,7 @@ class Configuration:
             raise ParameterError(f"poses has shape {p.shape}; it must be (N, 3)")
         self.poses = np.ascontiguousarray(p)
         self.shapes = shape_list(shapes)
-        self.box = box_sides(box)
+        self.box = _convert.box_sides(box)
         if species is None:
             sp = np.zeros(len(p), dtype=np.int32)
         else:
@@ -85,6 +77,7 @@ class Configuration:
 
     @property
     def box_area(self) -> float:
+        """Lx * Ly."""
         return self.box[0] * self.box[1]
 
     @property

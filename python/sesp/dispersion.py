@@ -15,9 +15,8 @@ import numpy as np
 
 from . import _convert, _sesp
 from ._progress import progress_callback
-from .configuration import Configuration, box_sides, shape_list
+from .configuration import Configuration, shape_list
 from .errors import Interrupted, ParameterError
-from .pairwise import count, seed_value
 
 
 def disperse(
@@ -55,16 +54,16 @@ def disperse(
     configuration placed so far, with ``stop_reason == "interrupted"``.
     """
     shapes = shape_list(shapes)
-    lx, ly = box_sides(box)
+    lx, ly = _convert.box_sides(box)
     if target_fraction is not None:
         target_fraction = _convert.real("target_fraction", target_fraction)
         if not 0 < target_fraction < 1:
             raise ParameterError(
                 f"target_fraction = {target_fraction!r} is out of range: 0 < target_fraction < 1"
             )
-    failures = count("max_failures", max_failures)
-    attempts = None if max_attempts is None else count("max_attempts", max_attempts)
-    seed = seed_value(seed)
+    failures = _convert.count("max_failures", max_failures)
+    attempts = None if max_attempts is None else _convert.count("max_attempts", max_attempts)
+    seed = _convert.seed_value(seed)
     if counts is not None:
         c = np.asarray(counts)
         if (

@@ -32,7 +32,6 @@ from ._progress import progress_callback
 from .configuration import Configuration, shape_list
 from .dispersion import disperse
 from .errors import Interrupted, ParameterError
-from .pairwise import count, seed_value
 
 RELAXERS = ("fire", "overdamped")
 
@@ -118,6 +117,7 @@ class PackingRun:
         return path
 
     def summary(self) -> str:
+        """One line: RLP, RCP, increments, z_nr at RLP, time."""
         last = self.table.row(-1, named=True)
         return (
             f"RLP ({self.rlp_method}) φ = {self.rlp:.4f}, RCP φ = {self.rcp:.4f}; "
@@ -185,7 +185,7 @@ def pack(
         )
     if c.sum() < 2:
         raise ParameterError(f"counts = {counts!r}: a packing needs at least 2 particles")
-    seed = seed_value(seed)
+    seed = _convert.seed_value(seed)
     for name, v in (
         ("phi_start", phi_start),
         ("phi_step", phi_step),
@@ -206,7 +206,7 @@ def pack(
             raise ParameterError(f"{name} = {v!r} must be finite and > 0")
     if relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
-    steps = count("max_steps", max_steps)
+    steps = _convert.count("max_steps", max_steps)
     area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
     side = math.sqrt(area / phi_start)
     start = disperse(

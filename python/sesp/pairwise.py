@@ -25,41 +25,13 @@ import numpy as np
 import polars as pl
 
 from . import _sesp
+from ._convert import count, seed_value
 from ._progress import progress_callback
 from .errors import ParameterError
 from .shape import Shape
 
 KEEP = ("allowed", "all", "none")
 SAMPLERS = ("random", "stratified")
-
-
-def count(name: str, value: object) -> int:
-    """A positive integer; floats such as 1e6 are accepted when they are whole."""
-    if isinstance(value, bool):
-        raise ParameterError(f"{name} = {value!r} must be a positive integer")
-    if isinstance(value, numbers.Integral):
-        v = int(value)
-    elif isinstance(value, numbers.Real) and math.isfinite(value) and float(value).is_integer():
-        v = int(value)
-    elif isinstance(value, str):
-        try:
-            return count(name, float(value) if any(c in value for c in ".eE") else int(value))
-        except ValueError:
-            raise ParameterError(f"{name} = {value!r} must be a positive integer") from None
-    else:
-        raise ParameterError(f"{name} = {value!r} must be a positive integer")
-    if v <= 0 or v >= 2**63:
-        raise ParameterError(f"{name} = {value!r} must be a positive integer below 2**63")
-    return v
-
-
-def seed_value(value: object) -> int:
-    """A seed: an integer in [0, 2**64)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ParameterError(f"seed = {value!r} must be an integer in [0, 2**64)")
-    if not 0 <= int(value) < 2**64:
-        raise ParameterError(f"seed = {value!r} must be an integer in [0, 2**64)")
-    return int(value)
 
 
 class PairResult:

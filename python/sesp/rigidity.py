@@ -53,6 +53,7 @@ class PebbleResult:
 
     @property
     def n_clusters(self) -> int:
+        """Number of rigid clusters."""
         return len(self.cluster_sizes)
 
     def largest_cluster_fraction(self) -> float:
@@ -101,6 +102,7 @@ class RigidityAnalysis:
     bars: np.ndarray
 
     def largest_cluster_fraction(self) -> float:
+        """Bodies in the largest rigid cluster over all bodies (rattlers included)."""
         return self.game.largest_cluster_fraction()
 
     @property
