@@ -11,8 +11,7 @@
 
 use crate::error::Result;
 use crate::geometry::cells::CellGrid;
-use crate::geometry::pose::relative;
-use crate::geometry::{contacts, overlaps_relative, PeriodicBox, Pose, Shape};
+use crate::geometry::{contacts, PeriodicBox, Pose, Shape};
 use rayon::prelude::*;
 
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
@@ -82,39 +81,6 @@ impl System<'_> {
                         let pj = &self.poses[j as usize];
                         let b = &self.shapes[self.species[j as usize] as usize];
                         let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
-                        let reach = a.bounding_radius() + b.bounding_radius();
-                        if branch[0] * branch[0] + branch[1] * branch[1] >= reach * reach {
-                            continue;
-                        }
-                        if a.vertices().len() == 1 && b.vertices().len() == 1 {
-                            // two disks: one contact along the line of centres
-                            let (ca, cb) = (a.vertices()[0], b.vertices()[0]);
-                            if ca == [0.0, 0.0] && cb == [0.0, 0.0] {
-                                let d = branch[0].hypot(branch[1]);
-                                let depth = a.radius() + b.radius() - d;
-                                if depth > 0.0 && d > 0.0 {
-                                    let nrm = [branch[0] / d, branch[1] / d];
-                                    let at = a.radius() - 0.5 * depth;
-                                    out.push(PairContact {
-                                        i: i as u32,
-                                        j,
-                                        point: [pi.x + nrm[0] * at, pi.y + nrm[1] * at],
-                                        normal: nrm,
-                                        depth,
-                                        branch,
-                                    });
-                                }
-                                if d > 0.0 {
-                                    continue;
-                                }
-                            }
-                        }
-                        // Most pairs within reach do not touch: the early-exit overlap
-                        // test is far cheaper than collecting every contact.
-                        let rel = relative(pi, pj, Some(&self.pbox));
-                        if !overlaps_relative(a, b, &rel) {
-                            continue;
-                        }
                         for c in contacts(a, pi, b, pj, Some(&self.pbox))? {
                             out.push(PairContact {
                                 i: i as u32,

@@ -42,6 +42,35 @@ pub fn contacts(
         return Ok(Vec::new());
     };
     let m = f.margin;
+    let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
+    if disk(a) && disk(b) {
+        // Two disks touch once, along the line of centres (coincident centres fall
+        // through to the general path, which picks a normal).
+        let mut d = [pb.x - pa.x, pb.y - pa.y];
+        if let Some(bx) = pbox {
+            d = bx.wrap(d);
+        }
+        let r = d[0].hypot(d[1]);
+        if r > 0.0 {
+            if r >= m {
+                return Ok(Vec::new());
+            }
+            let (normal, depth) = ([d[0] / r, d[1] / r], m - r);
+            let at = a.radius() - 0.5 * depth;
+            return Ok(vec![Contact {
+                point: [pa.x + normal[0] * at, pa.y + normal[1] * at],
+                normal,
+                depth,
+                segment_a: 0,
+                segment_b: 0,
+            }]);
+        }
+    }
+    // Most pairs inside the bounding circles do not touch; the early-exit overlap
+    // search is far cheaper than collecting closest partners.
+    if !find_near(a.capsules(), b.capsules(), &f.rel, m, true, |_, _, _| true) {
+        return Ok(Vec::new());
+    }
     // Below this centre-line distance the closest-point direction is rounding noise.
     let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
     // ((i, j), (depth, point, normal) in a's frame), sorted by (i, j) below
