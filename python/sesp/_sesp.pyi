@@ -126,6 +126,7 @@ def pack(
     onset_pressure: float,
     rcp_overlap: float,
     phi_max: float,
+    search_tolerance: float,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def wrapping(

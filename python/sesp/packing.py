@@ -149,6 +149,7 @@ def pack(
     rcp_overlap: float = 0.05,
     onset_pressure: float = 1e-7,
     phi_max: float = 0.95,
+    search_tolerance: float = 1e-3,
     progress=None,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
@@ -170,6 +171,9 @@ def pack(
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
         onset_pressure: jamming onset criterion, P / k.
         phi_max: stop here if RCP was not reached.
+        search_tolerance: chord tolerance of the polylines that *find* contacts (SeSPs
+            sampled finer are resampled to it for the run). Contacts are placed on the
+            exact curves, so it trades speed only; φ uses the given shapes' areas.
         progress: None (a bar for runs of 200+ particles), True/False, or a callable.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
@@ -200,6 +204,7 @@ def pack(
         ("tolerance", tolerance),
         ("rcp_overlap", rcp_overlap),
         ("onset_pressure", onset_pressure),
+        ("search_tolerance", search_tolerance),
     ):
         v = _convert.real(name, v)
         if not (math.isfinite(v) and v > 0):
@@ -231,6 +236,7 @@ def pack(
         "rcp_overlap": rcp_overlap,
         "onset_pressure": onset_pressure,
         "phi_max": phi_max,
+        "search_tolerance": search_tolerance,
         "sesp_version": _sesp.__version__,
     }
     t0 = time.perf_counter()
@@ -251,6 +257,7 @@ def pack(
             float(onset_pressure),
             float(rcp_overlap),
             float(phi_max),
+            float(search_tolerance),
             cb,
         )
     parameters["seconds"] = time.perf_counter() - t0

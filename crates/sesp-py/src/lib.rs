@@ -667,7 +667,7 @@ fn frame_dict<'py>(
 /// onset / rcp / last frames, `interrupted`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, progress=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -686,6 +686,7 @@ fn pack<'py>(
     onset_pressure: f64,
     rcp_overlap: f64,
     phi_max: f64,
+    search_tolerance: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
@@ -718,6 +719,7 @@ fn pack<'py>(
         onset_pressure,
         rcp_overlap,
         phi_max,
+        search_tolerance,
     };
     let (result, failure) = watched_keep(py, progress, move |m| {
         sesp_core::dynamics::pack(&owned, &species, p, bx, &spec, m)

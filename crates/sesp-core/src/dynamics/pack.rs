@@ -16,7 +16,7 @@
 use super::forces::{PairContact, System};
 use super::relax::{relax, RelaxSpec};
 use crate::error::{Result, SespError};
-use crate::geometry::{PeriodicBox, Pose, Shape};
+use crate::geometry::{PeriodicBox, Pose, Shape, ShapeKind};
 use crate::sampling::streams::Monitor;
 use std::time::Instant;
 
@@ -35,6 +35,10 @@ pub struct PackSpec {
     pub rcp_overlap: f64,
     /// Stop here if RCP was not reached.
     pub phi_max: f64,
+    /// Chord tolerance of the polylines that *search* contacts: SeSPs sampled finer are
+    /// resampled to this for the run. Contacts are placed on the exact curves, so this
+    /// sets speed, not forces (the packing fraction uses the given shapes' areas).
+    pub search_tolerance: f64,
 }
 
 /// One increment's observables.
@@ -206,8 +210,25 @@ pub fn pack(
             "one index into shapes per pose",
         ));
     }
+    let st = spec.search_tolerance;
+    if !(st.is_finite() && (1e-9..=0.05).contains(&st)) {
+        return Err(SespError::invalid(
+            "search_tolerance",
+            st,
+            "1e-9 <= search_tolerance <= 0.05",
+        ));
+    }
     let area_sum: f64 = species.iter().map(|&s| shapes[s as usize].area()).sum();
-    let thin = shapes
+    let given = shapes;
+    let coarse: Vec<Shape> = shapes
+        .iter()
+        .map(|s| match s.kind() {
+            ShapeKind::Sesp { tolerance, .. } if *tolerance < st => s.with_tolerance(st),
+            _ => Ok(s.clone()),
+        })
+        .collect::<Result<_>>()?;
+    let shapes = &coarse[..];
+    let thin = given
         .iter()
         .map(|s| s.thickness())
         .fold(f64::INFINITY, f64::min);

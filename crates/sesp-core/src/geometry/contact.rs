@@ -5,8 +5,15 @@
 //! neighbours along both centre lines belong to one contact, which reports its deepest
 //! pair. When the two centre lines cross, the closest-point normal is undefined; the
 //! contact then takes the minimum translation that un-crosses the two segments.
+//!
+//! The polyline only finds contacts. For SeSPs each contact is then placed on the exact
+//! curve ([`super::curve`]): the polyline search runs with the margin widened by the
+//! chord errors, and the deepest pair of each group seeds a Newton iteration for the
+//! local minimum of the curves' distance. Depth and normal are then smooth functions of
+//! the poses (no V-grooves at the polyline's kinks), whatever the sampling tolerance.
 
 use super::capsules::find_near;
+use super::curve::{closest_points, Side};
 use super::overlap::{pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
@@ -30,6 +37,91 @@ pub struct Contact {
 /// (depth, point, normal) of one segment pair, in a's frame.
 type Hit = (f64, [f64; 2], [f64; 2]);
 
+/// The exact centre line near segment `i` of `s` as a closest-point side, placed by
+/// `iso` (None for multi-segment user polylines, whose kinks are real corners).
+fn side<'a>(
+    s: &'a Shape,
+    i: usize,
+    iso: Option<&parry2d_f64::math::Isometry<f64>>,
+) -> Option<Side<'a>> {
+    let place = |p: [f64; 2]| match iso {
+        Some(m) => {
+            let q = m * parry2d_f64::math::Point::new(p[0], p[1]);
+            [q.x, q.y]
+        }
+        None => p,
+    };
+    if let Some(chart) = s.chart() {
+        let (rot, shift) = match iso {
+            Some(m) => (
+                [m.rotation.cos_angle(), m.rotation.sin_angle()],
+                [m.translation.x, m.translation.y],
+            ),
+            None => ([1.0, 0.0], [0.0, 0.0]),
+        };
+        return Some(Side::Curve {
+            chart,
+            rot,
+            shift,
+            window: chart.window(i, 3),
+        });
+    }
+    match s.segments() {
+        [[p0, p1]] => Some(Side::Segment(place(*p0), place(*p1))),
+        _ => None,
+    }
+}
+
+/// Fraction along segment `i` of `s` (in a's frame via `iso`) of the point `q`.
+fn fraction(
+    s: &Shape,
+    i: usize,
+    iso: Option<&parry2d_f64::math::Isometry<f64>>,
+    q: [f64; 2],
+) -> f64 {
+    let [p0, p1] = s.segments()[i];
+    let (p0, p1) = match iso {
+        Some(m) => {
+            let (x, y) = (
+                m * parry2d_f64::math::Point::new(p0[0], p0[1]),
+                m * parry2d_f64::math::Point::new(p1[0], p1[1]),
+            );
+            ([x.x, x.y], [y.x, y.y])
+        }
+        None => (p0, p1),
+    };
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let l2 = d[0] * d[0] + d[1] * d[1];
+    if l2 == 0.0 {
+        return 0.0;
+    }
+    (((q[0] - p0[0]) * d[0] + (q[1] - p0[1]) * d[1]) / l2).clamp(0.0, 1.0)
+}
+
+/// Closest points of the exact centre lines near the polyline pair (i, j) whose closest
+/// points are qa, qb (a's frame), or None where the shapes are exact polylines or the
+/// iteration found no local minimum nearby.
+fn on_curves(
+    a: &Shape,
+    b: &Shape,
+    iso: &parry2d_f64::math::Isometry<f64>,
+    (i, j): (usize, usize),
+    (qa, qb): ([f64; 2], [f64; 2]),
+) -> Option<([f64; 2], [f64; 2])> {
+    let (sa, sb) = (side(a, i, None)?, side(b, j, Some(iso))?);
+    let start =
+        |s: &Shape, side: &Side, k: usize, iso: Option<&parry2d_f64::math::Isometry<f64>>, q| {
+            let u = fraction(s, k, iso, q);
+            match (side, s.chart()) {
+                (Side::Curve { .. }, Some(c)) => c.segment_param(k, u),
+                _ => u,
+            }
+        };
+    let s0 = start(a, &sa, i, None, qa);
+    let t0 = start(b, &sb, j, Some(iso), qb);
+    closest_points(&sa, &sb, s0, t0)
+}
+
 /// Every contact between the two thick shapes (empty when they do not overlap).
 pub fn contacts(
     a: &Shape,
@@ -38,10 +130,13 @@ pub fn contacts(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<Contact>> {
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, 0.0)? else {
+    // The true curves may be closer than the polylines by the chord errors.
+    let slack = a.chord_error() + b.chord_error();
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack)? else {
         return Ok(Vec::new());
     };
     let m = f.margin;
+    let reach = m + slack;
     let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
     if disk(a) && disk(b) {
         // Two disks touch once, along the line of centres (coincident centres fall
@@ -68,28 +163,44 @@ pub fn contacts(
     }
     // Most pairs inside the bounding circles do not touch; the early-exit overlap
     // search is far cheaper than collecting closest partners.
-    if !find_near(a.capsules(), b.capsules(), &f.rel, m, true, |_, _, _| true) {
+    if !find_near(
+        a.capsules(),
+        b.capsules(),
+        &f.rel,
+        reach,
+        true,
+        |_, _, _| true,
+    ) {
         return Ok(Vec::new());
     }
     // Below this centre-line distance the closest-point direction is rounding noise.
     let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
     // ((i, j), (depth, point, normal) in a's frame), sorted by (i, j) below
     let mut hits: Vec<((u32, u32), Hit)> = Vec::new();
+    // closest polyline points of each hit (a's frame), the seeds of the exact search
+    let mut ends: Vec<([f64; 2], [f64; 2])> = Vec::new();
     // Only the closest partner of each segment (in both directions) can be a contact's
     // deepest pair: a long nested pair has ~10⁴ segment pairs within the margin but
     // only ~10³ such closest pairs, and neighbouring ones merge into one contact below.
     let (na_seg, nb_seg) = (a.segments().len(), b.segments().len());
     let mut best_j = vec![(f64::INFINITY, u32::MAX); na_seg];
     let mut best_i = vec![(f64::INFINITY, u32::MAX); nb_seg];
-    find_near(a.capsules(), b.capsules(), &f.rel, m, false, |i, j, d2| {
-        if d2 < best_j[i as usize].0 {
-            best_j[i as usize] = (d2, j);
-        }
-        if d2 < best_i[j as usize].0 {
-            best_i[j as usize] = (d2, i);
-        }
-        false
-    });
+    find_near(
+        a.capsules(),
+        b.capsules(),
+        &f.rel,
+        reach,
+        false,
+        |i, j, d2| {
+            if d2 < best_j[i as usize].0 {
+                best_j[i as usize] = (d2, j);
+            }
+            if d2 < best_i[j as usize].0 {
+                best_i[j as usize] = (d2, i);
+            }
+            false
+        },
+    );
     let mut closest: Vec<(u32, u32)> = best_j
         .iter()
         .enumerate()
@@ -109,7 +220,7 @@ pub fn contacts(
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
         let d = dx.hypot(dy);
-        if d >= m {
+        if d >= reach {
             continue;
         }
         let (normal, depth) = if d > crossing {
@@ -124,11 +235,15 @@ pub fn contacts(
             qa[1] + normal[1] * (ra - 0.5 * depth),
         ];
         hits.push(((i, j), (depth, p, normal)));
+        ends.push((qa, qb));
     }
     // Group hits that are neighbours along both centre lines (union-find).
     // Sorted keys and binary search instead of hash maps: a long nested pair has ~10⁴
     // hits and nine neighbour lookups each.
-    hits.sort_unstable_by_key(|h| h.0);
+    let mut order: Vec<usize> = (0..hits.len()).collect();
+    order.sort_unstable_by_key(|&k| hits[k].0);
+    let hits: Vec<((u32, u32), Hit)> = order.iter().map(|&k| hits[k]).collect();
+    let ends: Vec<([f64; 2], [f64; 2])> = order.iter().map(|&k| ends[k]).collect();
     let keys: Vec<(u32, u32)> = hits.iter().map(|h| h.0).collect();
     let mut parent: Vec<usize> = (0..keys.len()).collect();
     fn root(p: &mut [usize], mut x: usize) -> usize {
@@ -180,21 +295,47 @@ pub fn contacts(
     reps.sort_unstable();
     let (s, c) = pa.angle.sin_cos();
     let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
-    Ok(reps
-        .into_iter()
-        .map(|n| {
-            let (i, j) = keys[n];
-            let (depth, p, normal) = hits[n].1;
-            let pl = rot(p);
-            Contact {
-                point: [pa.x + pl[0], pa.y + pl[1]],
-                normal: rot(normal),
-                depth,
-                segment_a: i as usize,
-                segment_b: j as usize,
+    let exact = a.chart().is_some() || b.chart().is_some();
+    let mut placed: Vec<([f64; 2], [f64; 2])> = Vec::new();
+    let mut out = Vec::with_capacity(reps.len());
+    for n in reps {
+        let (i, j) = keys[n];
+        let (mut depth, mut p, mut normal) = hits[n].1;
+        let crossed = depth >= m;
+        if exact && !crossed {
+            if let Some((qa, qb)) = on_curves(a, b, &f.iso, (i as usize, j as usize), ends[n]) {
+                // two groups can settle on one local minimum
+                let same = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).hypot(u[1] - v[1]) < 1e-9;
+                if placed.iter().any(|&(x, y)| same(x, qa) && same(y, qb)) {
+                    continue;
+                }
+                placed.push((qa, qb));
+                let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
+                let d = dx.hypot(dy);
+                if d > crossing {
+                    normal = [dx / d, dy / d];
+                    depth = m - d;
+                    let ra = a.radius();
+                    p = [
+                        qa[0] + normal[0] * (ra - 0.5 * depth),
+                        qa[1] + normal[1] * (ra - 0.5 * depth),
+                    ];
+                }
             }
-        })
-        .collect())
+        }
+        if depth <= 0.0 {
+            continue; // only within the chord errors' slack, not touching
+        }
+        let pl = rot(p);
+        out.push(Contact {
+            point: [pa.x + pl[0], pa.y + pl[1]],
+            normal: rot(normal),
+            depth,
+            segment_a: i as usize,
+            segment_b: j as usize,
+        });
+    }
+    Ok(out)
 }
 
 /// For crossing centre-line segments: the shortest translation of b's segment that

@@ -7,6 +7,7 @@
 pub mod capsules;
 pub mod cells;
 pub mod contact;
+pub mod curve;
 pub mod overlap;
 pub mod pose;
 pub mod shape;

@@ -2,6 +2,7 @@
 //! half-width, i.e. the Minkowski sum of the line with a disk.
 
 use super::capsules::CapsuleTree;
+use super::curve::Chart;
 use super::superellipse::{sesp_centre_line, Superellipse};
 use super::union::{moments, rings, union_boundary, Moments};
 use crate::error::{positive, Result, SespError};
@@ -55,6 +56,8 @@ pub struct Shape {
     mass: Moments,
     arc_length: f64,
     bounding_radius: f64,
+    /// The exact curve behind a sampled SeSP (contacts are placed on it).
+    chart: Option<Chart>,
 }
 
 impl Shape {
@@ -85,7 +88,8 @@ impl Shape {
         }
         let curve = Superellipse { n, m, aspect };
         let (vertices, closed) = sesp_centre_line(&curve, psi, tolerance);
-        Ok(Self::build(
+        let chart = Chart::new(curve, &vertices, closed, tolerance);
+        let mut shape = Self::build(
             ShapeKind::Sesp {
                 n,
                 m,
@@ -96,7 +100,23 @@ impl Shape {
             vertices,
             closed,
             0.5 * thickness,
-        ))
+        );
+        // The curve's true maximum radius can exceed the vertices' by the chord error.
+        shape.bounding_radius += tolerance;
+        shape.chart = Some(chart);
+        Ok(shape)
+    }
+
+    /// The same shape sampled to another chord tolerance (a SeSP; other kinds are exact
+    /// polylines and come back unchanged). Dynamics search contacts on a coarse copy:
+    /// contacts themselves are placed on the exact curve.
+    pub fn with_tolerance(&self, tolerance: f64) -> Result<Self> {
+        match self.kind {
+            ShapeKind::Sesp {
+                n, m, psi, aspect, ..
+            } => Self::sesp(n, psi, self.thickness(), Some(m), aspect, Some(tolerance)),
+            _ => Ok(self.clone()),
+        }
     }
 
     /// A disk of the given radius centred on the origin.
@@ -184,6 +204,7 @@ impl Shape {
             mass,
             arc_length,
             bounding_radius,
+            chart: None,
         }
     }
 
@@ -232,6 +253,15 @@ impl Shape {
     /// Length of the centre line (the polyline).
     pub fn arc_length(&self) -> f64 {
         self.arc_length
+    }
+    /// The exact curve of a SeSP (None for disks, rods and user polylines, which are
+    /// exactly their polylines).
+    pub fn chart(&self) -> Option<&Chart> {
+        self.chart.as_ref()
+    }
+    /// How far the true centre line may be from the polyline (0 when exact).
+    pub fn chord_error(&self) -> f64 {
+        self.chart.as_ref().map_or(0.0, |c| c.chord_error)
     }
     /// Largest distance from the body-frame origin to any point of the thick shape.
     pub fn bounding_radius(&self) -> f64 {

@@ -39,6 +39,11 @@ impl Superellipse {
     /// Polar radius r(φ) of the curve for φ in the first quadrant.
     pub fn radius_q1(&self, phi: f64) -> f64 {
         let (c, s) = cos_sin_q1(phi);
+        self.radius_cs(c, s)
+    }
+
+    /// Polar radius of the curve in the direction (c, s) = (|cos φ|, |sin φ|).
+    pub fn radius_cs(&self, c: f64, s: f64) -> f64 {
         let u = c / self.aspect;
         let v = s;
         if self.m == self.n {

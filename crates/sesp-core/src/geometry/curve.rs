@@ -1,0 +1,462 @@
+//! The smooth centre line behind a sampled SeSP, and the exact closest points of two
+//! placed centre lines near a polyline estimate.
+//!
+//! The polyline is what the searches walk, but its chords meet at kinks: on the concave
+//! side of a thick polyline each kink is a V-groove of angle ≈ √(8 ε / R) (ε the chord
+//! tolerance), and a tip resting in one feels a tangential force of that fraction of the
+//! contact force pointing into the groove from both sides. No state is then at rest to
+//! better than that fraction, and relaxations stall (measured: residual force 3–6 % of
+//! the mean contact force at ε = 1e-4 … 1e-3). Contacts are therefore placed on the
+//! true curve: starting from the closest polyline pair, a bounded Newton iteration finds
+//! the local minimum of the distance between the two curves. Its depth is a smooth
+//! function of the poses and its normal is the exact gradient, so the Hertz forces are
+//! conservative and independent of the sampling tolerance.
+
+use super::superellipse::Superellipse;
+use std::f64::consts::TAU;
+
+/// The exact centre line of a SeSP, parametrised by the polar angle φ, with the polar
+/// angle of every polyline vertex (increasing; unwrapped past 2π for closed rings).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    curve: Superellipse,
+    polar: Vec<f64>,
+    closed: bool,
+    /// Largest distance of the curve from its polyline (the sampling tolerance).
+    pub chord_error: f64,
+}
+
+/// A point of a centre line with its first and second derivative in the parameter.
+#[derive(Debug, Clone, Copy)]
+pub struct Jet {
+    /// The point.
+    pub p: [f64; 2],
+    /// d p / d parameter.
+    pub d1: [f64; 2],
+    /// d² p / d parameter².
+    pub d2: [f64; 2],
+}
+
+impl Chart {
+    /// The chart of `vertices` sampled from `curve` (vertices ordered by polar angle).
+    pub fn new(curve: Superellipse, vertices: &[[f64; 2]], closed: bool, tol: f64) -> Self {
+        let mut polar: Vec<f64> = Vec::with_capacity(vertices.len());
+        for v in vertices {
+            let mut a = v[1].atan2(v[0]);
+            if let Some(&prev) = polar.last() {
+                while a < prev - 1e-12 {
+                    a += TAU;
+                }
+            } else if a < 0.0 {
+                a += TAU;
+            }
+            polar.push(a);
+        }
+        Chart {
+            curve,
+            polar,
+            closed,
+            chord_error: tol,
+        }
+    }
+
+    /// Polar angle of vertex `k`; for closed rings any integer k (periodic, unwrapped).
+    pub fn vertex_param(&self, k: i64) -> f64 {
+        let n = self.polar.len() as i64;
+        if self.closed {
+            let (q, r) = (k.div_euclid(n), k.rem_euclid(n));
+            self.polar[r as usize] + TAU * q as f64
+        } else {
+            self.polar[k.clamp(0, n - 1) as usize]
+        }
+    }
+
+    /// Parameter window covering segments `i − reach … i + reach`, and whether each end
+    /// is the curve's true end (an open arc's tip) rather than a cut of the window.
+    pub fn window(&self, i: usize, reach: i64) -> (f64, f64, bool, bool) {
+        let n = self.polar.len() as i64;
+        let (lo, hi) = (i as i64 - reach, i as i64 + 1 + reach);
+        if self.closed {
+            (self.vertex_param(lo), self.vertex_param(hi), false, false)
+        } else {
+            (
+                self.vertex_param(lo),
+                self.vertex_param(hi),
+                lo <= 0,
+                hi >= n - 1,
+            )
+        }
+    }
+
+    /// Parameter of the point at fraction `u` along segment `i`.
+    pub fn segment_param(&self, i: usize, u: f64) -> f64 {
+        let (a, b) = (self.vertex_param(i as i64), self.vertex_param(i as i64 + 1));
+        a + u * (b - a)
+    }
+
+    /// Polar radius and its first two derivatives at φ.
+    fn radius(&self, phi: f64) -> (f64, f64, f64) {
+        let c = &self.curve;
+        let (s, co) = phi.sin_cos();
+        let r = c.radius_cs(co.abs(), s.abs());
+        if c.m == c.n {
+            // With u = |cos φ|/A, v = |sin φ| and S = Σ_w (r w)^(n−1) w' (w = u, v):
+            // r' = −r² S and r'' = −2 r r' S − r² S', using w'' = −w. Written in r w ≤ 1
+            // so nothing overflows for large n.
+            let n = c.n;
+            let (u, v) = (co.abs() / c.aspect, s.abs());
+            let (du, dv) = (-co.signum() * s / c.aspect, s.signum() * co);
+            let mut sum = 0.0;
+            let mut parts = [(0.0, 0.0, 0.0, 0.0); 2];
+            for (k, (w, dw)) in [(u, du), (v, dv)].into_iter().enumerate() {
+                let rw = r * w;
+                let p1 = if dw == 0.0 && rw == 0.0 {
+                    0.0
+                } else {
+                    rw.powf(n - 1.0)
+                };
+                sum += p1 * dw;
+                parts[k] = (w, dw, rw, p1);
+            }
+            let r1 = -r * r * sum;
+            let mut dsum = 0.0;
+            for (w, dw, rw, p1) in parts {
+                let p2 = if rw > 0.0 { p1 / rw } else { 0.0 };
+                dsum += (n - 1.0) * p2 * (r1 * w + r * dw) * dw - p1 * w;
+            }
+            (r, r1, -2.0 * r * r1 * sum - r * r * dsum)
+        } else {
+            let r_of = |phi: f64| {
+                let (s, co) = phi.sin_cos();
+                c.radius_cs(co.abs(), s.abs())
+            };
+            let h = 1e-5;
+            let (rp, rm) = (r_of(phi + h), r_of(phi - h));
+            (r, (rp - rm) / (2.0 * h), (rp - 2.0 * r + rm) / (h * h))
+        }
+    }
+
+    /// The curve point at polar angle φ.
+    pub fn point(&self, phi: f64) -> [f64; 2] {
+        let (s, co) = phi.sin_cos();
+        let r = self.curve.radius_cs(co.abs(), s.abs());
+        [r * co, r * s]
+    }
+
+    /// The curve point at polar angle φ with its derivatives.
+    pub fn jet(&self, phi: f64) -> Jet {
+        let (r, r1, r2) = self.radius(phi);
+        let (s, c) = phi.sin_cos();
+        Jet {
+            p: [r * c, r * s],
+            d1: [r1 * c - r * s, r1 * s + r * c],
+            d2: [(r2 - r) * c - 2.0 * r1 * s, (r2 - r) * s + 2.0 * r1 * c],
+        }
+    }
+}
+
+/// One side of a closest-point problem, in a common frame.
+pub enum Side<'a> {
+    /// A smooth curve, placed by a rotation (cos, sin) and a translation.
+    Curve {
+        /// The chart.
+        chart: &'a Chart,
+        /// Rotation as (cos, sin).
+        rot: [f64; 2],
+        /// Translation.
+        shift: [f64; 2],
+        /// Parameter window (lo, hi) and whether each bound is a true end.
+        window: (f64, f64, bool, bool),
+    },
+    /// A straight segment p0 → p1 (already placed), parameter u ∈ [0, 1].
+    Segment([f64; 2], [f64; 2]),
+}
+
+impl Side<'_> {
+    fn eval(&self, t: f64) -> Jet {
+        match self {
+            Side::Curve {
+                chart, rot, shift, ..
+            } => {
+                let j = chart.jet(t);
+                let r =
+                    |v: [f64; 2]| [rot[0] * v[0] - rot[1] * v[1], rot[1] * v[0] + rot[0] * v[1]];
+                let p = r(j.p);
+                Jet {
+                    p: [p[0] + shift[0], p[1] + shift[1]],
+                    d1: r(j.d1),
+                    d2: r(j.d2),
+                }
+            }
+            Side::Segment(p0, p1) => Jet {
+                p: [p0[0] + t * (p1[0] - p0[0]), p0[1] + t * (p1[1] - p0[1])],
+                d1: [p1[0] - p0[0], p1[1] - p0[1]],
+                d2: [0.0, 0.0],
+            },
+        }
+    }
+
+    fn point(&self, t: f64) -> [f64; 2] {
+        match self {
+            Side::Curve {
+                chart, rot, shift, ..
+            } => {
+                let p = chart.point(t);
+                [
+                    rot[0] * p[0] - rot[1] * p[1] + shift[0],
+                    rot[1] * p[0] + rot[0] * p[1] + shift[1],
+                ]
+            }
+            Side::Segment(p0, p1) => [p0[0] + t * (p1[0] - p0[0]), p0[1] + t * (p1[1] - p0[1])],
+        }
+    }
+
+    fn bounds(&self) -> (f64, f64) {
+        match self {
+            Side::Curve { window, .. } => (window.0, window.1),
+            Side::Segment(p0, p1) if p0 == p1 => (0.0, 0.0),
+            Side::Segment(..) => (0.0, 1.0),
+        }
+    }
+
+    /// Whether parameter t sits on a bound that is only a cut of the search window.
+    fn at_cut(&self, t: f64) -> bool {
+        match self {
+            Side::Curve { window, .. } => {
+                (t <= window.0 && !window.2) || (t >= window.1 && !window.3)
+            }
+            Side::Segment(..) => false,
+        }
+    }
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Local minimum of |A(s) − B(t)| from (s0, t0) within the sides' bounds: a projected
+/// Newton iteration with backtracking. Returns the two closest points, or `None` when
+/// it did not converge or stopped on a cut of a search window (the caller then keeps
+/// the polyline estimate).
+pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2], [f64; 2])> {
+    let (lo, hi) = {
+        let (a0, a1) = a.bounds();
+        let (b0, b1) = b.bounds();
+        ([a0, b0], [a1, b1])
+    };
+    let mut x = [s0.clamp(lo[0], hi[0]), t0.clamp(lo[1], hi[1])];
+    let obj = |x: &[f64; 2]| {
+        let (pa, pb) = (a.point(x[0]), b.point(x[1]));
+        let d = [pa[0] - pb[0], pa[1] - pb[1]];
+        0.5 * dot(d, d)
+    };
+    let scale = [(hi[0] - lo[0]).max(1e-300), (hi[1] - lo[1]).max(1e-300)];
+    let mut converged = false;
+    for _ in 0..80 {
+        let (ja, jb) = (a.eval(x[0]), b.eval(x[1]));
+        let r = [ja.p[0] - jb.p[0], ja.p[1] - jb.p[1]];
+        let g = [dot(r, ja.d1), -dot(r, jb.d1)];
+        let h = [
+            [dot(ja.d1, ja.d1) + dot(r, ja.d2), -dot(ja.d1, jb.d1)],
+            [-dot(ja.d1, jb.d1), dot(jb.d1, jb.d1) - dot(r, jb.d2)],
+        ];
+        // free variables: not pinned at a bound by a gradient pushing outwards
+        let free = [0, 1].map(|k| {
+            hi[k] > lo[k] && !((x[k] <= lo[k] && g[k] > 0.0) || (x[k] >= hi[k] && g[k] < 0.0))
+        });
+        let mut dx = [0.0; 2];
+        match (free[0], free[1]) {
+            (true, true) => {
+                let det = h[0][0] * h[1][1] - h[0][1] * h[1][0];
+                if h[0][0] > 0.0 && det > 1e-14 * h[0][0] * h[1][1].abs().max(1e-300) {
+                    dx = [
+                        -(h[1][1] * g[0] - h[0][1] * g[1]) / det,
+                        -(h[0][0] * g[1] - h[1][0] * g[0]) / det,
+                    ];
+                } else {
+                    for k in 0..2 {
+                        dx[k] = -g[k] / h[k][k].abs().max(1e-12);
+                    }
+                }
+            }
+            (true, false) | (false, true) => {
+                let k = if free[0] { 0 } else { 1 };
+                dx[k] = -g[k]
+                    / if h[k][k] > 0.0 {
+                        h[k][k]
+                    } else {
+                        h[k][k].abs().max(1e-12)
+                    };
+            }
+            (false, false) => {
+                converged = true;
+                break;
+            }
+        }
+        // at most a quarter window per step
+        for k in 0..2 {
+            dx[k] = dx[k].clamp(-0.25 * scale[k], 0.25 * scale[k]);
+        }
+        // How far the step moves the closest points. Below 1e-7 the objective cannot
+        // tell better from worse (its change is under its rounding), but Newton is then
+        // in its quadratic regime: take the steps unguarded until they vanish.
+        let speed = [dot(ja.d1, ja.d1).sqrt(), dot(jb.d1, jb.d1).sqrt()];
+        let motion = (0..2).map(|k| (dx[k] * speed[k]).abs()).fold(0.0, f64::max);
+        if motion < 1e-7 {
+            x = [0, 1].map(|k| (x[k] + dx[k]).clamp(lo[k], hi[k]));
+            if motion < 1e-14 {
+                converged = true;
+                break;
+            }
+            continue;
+        }
+        let f0 = obj(&x);
+        let mut step = 1.0;
+        let mut next = x;
+        let mut moved = false;
+        for _ in 0..40 {
+            next = [0, 1].map(|k| (x[k] + step * dx[k]).clamp(lo[k], hi[k]));
+            if obj(&next) <= f0 {
+                moved = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        let change = (0..2)
+            .map(|k| (next[k] - x[k]).abs() / scale[k])
+            .fold(0.0, f64::max);
+        if !moved || change < 1e-15 {
+            converged = true;
+            break;
+        }
+        x = next;
+        if change < 1e-13 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged || a.at_cut(x[0]) || b.at_cut(x[1]) {
+        return None;
+    }
+    let (pa, pb) = (a.point(x[0]), b.point(x[1]));
+    if pa.iter().chain(&pb).all(|v| v.is_finite()) {
+        Some((pa, pb))
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn circle() -> Chart {
+        let c = Superellipse {
+            n: 2.0,
+            m: 2.0,
+            aspect: 1.0,
+        };
+        let v: Vec<[f64; 2]> = (0..64)
+            .map(|k| {
+                let a = TAU * k as f64 / 64.0;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        Chart::new(c, &v, true, 1e-3)
+    }
+
+    #[test]
+    fn jet_of_a_circle() {
+        let ch = circle();
+        for phi in [0.1, 1.0, 2.5, 4.0] {
+            let j = ch.jet(phi);
+            assert!((j.p[0] - phi.cos()).abs() < 1e-14);
+            assert!((j.d1[0] + phi.sin()).abs() < 1e-9 && (j.d1[1] - phi.cos()).abs() < 1e-9);
+            assert!((j.d2[0] + phi.cos()).abs() < 1e-6 && (j.d2[1] + phi.sin()).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn jet_derivatives_match_finite_differences() {
+        for (n, m, a) in [
+            (4.0, 4.0, 1.0),
+            (8.0, 8.0, 1.0),
+            (4.0, 3.0, 2.0),
+            (1.5, 1.5, 1.0),
+        ] {
+            let ch = Chart::new(Superellipse { n, m, aspect: a }, &[[1.0, 0.0]], false, 1e-3);
+            for phi in [0.3, 1.1, 2.0, 3.7, 5.5] {
+                let h = 1e-6;
+                let (p, q) = (ch.jet(phi + h).p, ch.jet(phi - h).p);
+                let j = ch.jet(phi);
+                let (p1, q1) = (ch.jet(phi + h).d1, ch.jet(phi - h).d1);
+                for d in 0..2 {
+                    let fd = (p[d] - q[d]) / (2.0 * h);
+                    assert!(
+                        (fd - j.d1[d]).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "n={n} {phi}"
+                    );
+                    let fd2 = (p1[d] - q1[d]) / (2.0 * h);
+                    assert!(
+                        (fd2 - j.d2[d]).abs() < 1e-4 * (1.0 + fd2.abs()),
+                        "n={n} {phi}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn concentric_circle_and_point_outside() {
+        // the closest point of a unit circle to (2, 1) is (2, 1)/√5 from any nearby start
+        let ch = circle();
+        let a = Side::Curve {
+            chart: &ch,
+            rot: [1.0, 0.0],
+            shift: [0.0, 0.0],
+            window: (0.0, 1.5, false, false),
+        };
+        let b = Side::Segment([2.0, 1.0], [2.0, 1.0]);
+        let (pa, _) = closest_points(&a, &b, 0.2, 0.0).unwrap();
+        let s = 5f64.sqrt();
+        assert!((pa[0] - 2.0 / s).abs() < 1e-12 && (pa[1] - 1.0 / s).abs() < 1e-12);
+    }
+
+    #[test]
+    fn two_placed_circles() {
+        // circles of radius 1 at the origin and at (2.5, 0.5): closest points on the line
+        // of centres
+        let ch = circle();
+        let a = Side::Curve {
+            chart: &ch,
+            rot: [1.0, 0.0],
+            shift: [0.0, 0.0],
+            window: (-1.0, 1.0, false, false),
+        };
+        let (c, s) = (0.7f64.cos(), 0.7f64.sin());
+        let b = Side::Curve {
+            chart: &ch,
+            rot: [c, s],
+            shift: [2.5, 0.5],
+            window: (2.0, 4.0, false, false),
+        };
+        let (pa, pb) = closest_points(&a, &b, 0.0, 3.0).unwrap();
+        let l = 2.5f64.hypot(0.5);
+        let u = [2.5 / l, 0.5 / l];
+        assert!((pa[0] - u[0]).abs() < 1e-10 && (pa[1] - u[1]).abs() < 1e-10);
+        assert!((pb[0] - (2.5 - u[0])).abs() < 1e-10 && (pb[1] - (0.5 - u[1])).abs() < 1e-10);
+    }
+
+    #[test]
+    fn a_cut_window_is_not_an_answer() {
+        let ch = circle();
+        let a = Side::Curve {
+            chart: &ch,
+            rot: [1.0, 0.0],
+            shift: [0.0, 0.0],
+            window: (0.0, 0.2, false, false),
+        };
+        let b = Side::Segment([0.0, 3.0], [0.0, 3.0]);
+        assert!(closest_points(&a, &b, 0.1, 0.0).is_none());
+    }
+}

@@ -1,0 +1,82 @@
+//! Contacts of SeSPs are placed on the exact curves: their depth and normal do not
+//! depend on the sampling tolerance, match closed forms for circular arcs, and vary
+//! smoothly as one body slides over the other's polyline kinks.
+
+use sesp_core::geometry::{contacts, Pose, Shape};
+use std::f64::consts::PI;
+
+fn semicircle(tol: f64) -> Shape {
+    Shape::sesp(2.0, PI, 0.2, None, 1.0, Some(tol)).unwrap()
+}
+
+#[test]
+fn depth_matches_the_circle_closed_form_at_any_tolerance() {
+    // Two semicircles (opening to +x, centre line on the unit circle's left half), the
+    // second turned by π so their convex sides face each other, centres 2.15 apart
+    // along x: the arcs' closest points are on the x axis, 0.15 apart, depth 0.05.
+    // The second one is also slid along y so the closest points sit between vertices.
+    for tol in [1e-2, 1e-3, 1e-5] {
+        let s = semicircle(tol);
+        for dy in [0.0, 0.013, 0.1] {
+            let pa = Pose::new(0.0, 0.0, 0.0);
+            let pb = Pose::new(-2.15, dy, PI);
+            let c = contacts(&s, &pa, &s, &pb, None).unwrap();
+            assert_eq!(c.len(), 1, "tol {tol} dy {dy}");
+            let d = 2.15f64.hypot(dy) - 2.0;
+            assert!(
+                (c[0].depth - (0.2 - d)).abs() < 1e-10,
+                "tol {tol} dy {dy}: depth {} want {}",
+                c[0].depth,
+                0.2 - d
+            );
+            // normal along the line of centres, from a to b
+            let l = 2.15f64.hypot(dy);
+            assert!((c[0].normal[0] + 2.15 / l).abs() < 1e-9);
+            assert!((c[0].normal[1] - dy / l).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn a_tip_slides_smoothly_inside_an_arc() {
+    // b's tip (a cap) rests on the concave side of a: as b slides along the arc the
+    // contact normal must turn smoothly (a polyline would jump at every kink, by the
+    // turning angle ≈ 0.09 rad at tolerance 1e-3).
+    let a = semicircle(1e-3);
+    let b = Shape::rod(0.6, 0.2).unwrap();
+    let mut normals = Vec::new();
+    for k in 0..200 {
+        let phi = 2.6 + 0.004 * k as f64; // polar angle along a's left half
+                                          // rod pointing radially, its outer tip at radius 1 - 0.15 (overlap 0.05)
+        let tip = 0.85;
+        let c = [(tip - 0.3) * phi.cos(), (tip - 0.3) * phi.sin()];
+        let pb = Pose::new(c[0], c[1], phi);
+        let cs = contacts(&a, &Pose::new(0.0, 0.0, 0.0), &b, &pb, None).unwrap();
+        assert_eq!(cs.len(), 1, "k {k}");
+        assert!((cs[0].depth - 0.05).abs() < 1e-9, "k {k}: {}", cs[0].depth);
+        normals.push(cs[0].normal[1].atan2(cs[0].normal[0]));
+    }
+    // the normal points from a's curve inwards (towards the centre): angle φ + π
+    for (k, w) in normals.windows(2).enumerate() {
+        let turn = (w[1] - w[0]).rem_euclid(2.0 * PI);
+        assert!((turn - 0.004).abs() < 1e-7, "step {k}: turned {turn}");
+    }
+}
+
+#[test]
+fn a_disk_on_a_superellipse_is_tolerance_independent() {
+    // n = 4 has no closed form, but the answer must not depend on the sampling.
+    let disk = Shape::disk(0.3).unwrap();
+    let pd = Pose::new(-1.2, 0.4, 0.0);
+    let mut got = Vec::new();
+    for tol in [1e-2, 1e-3, 1e-4, 1e-6] {
+        let s = Shape::sesp(4.0, PI / 2.0, 0.1, None, 1.0, Some(tol)).unwrap();
+        let c = contacts(&s, &Pose::new(0.0, 0.0, 0.3), &disk, &pd, None).unwrap();
+        assert_eq!(c.len(), 1);
+        got.push((c[0].depth, c[0].normal));
+    }
+    for g in &got[1..] {
+        assert!((g.0 - got[0].0).abs() < 1e-10, "{got:?}");
+        assert!((g.1[0] - got[0].1[0]).abs() < 1e-9 && (g.1[1] - got[0].1[1]).abs() < 1e-9);
+    }
+}
