@@ -129,3 +129,70 @@ def test_jammed_disks_have_a_spanning_rigid_cluster():
     )
     last = run.rigidity("last")
     assert last.spans == (True, True)
+
+
+def _net_forces(frame, contacts):
+    """Net Hertz force and torque (about each origin) per body from a contacts table,
+    in NumPy: an independent check of the Rust relaxation's rest claim."""
+    n = len(frame.poses)
+    i, j = contacts["i"].to_numpy(), contacts["j"].to_numpy()
+    nrm = np.column_stack([contacts["nx"].to_numpy(), contacts["ny"].to_numpy()])
+    pt = np.column_stack([contacts["x"].to_numpy(), contacts["y"].to_numpy()])
+    br = np.column_stack([contacts["bx"].to_numpy(), contacts["by"].to_numpy()])
+    mag = contacts["depth"].to_numpy() ** 1.5
+    fj = nrm * mag[:, None]
+    arm_i = pt - frame.poses[i, :2]
+    arm_j = arm_i - br
+    force = np.zeros((n, 2))
+    torque = np.zeros(n)
+    np.add.at(force, j, fj)
+    np.add.at(force, i, -fj)
+    np.add.at(torque, j, arm_j[:, 0] * fj[:, 1] - arm_j[:, 1] * fj[:, 0])
+    np.add.at(torque, i, -(arm_i[:, 0] * fj[:, 1] - arm_i[:, 1] * fj[:, 0]))
+    return force, torque, mag.mean()
+
+
+@pytest.mark.slow
+def test_semicircles_jam_hypostatic_and_at_rest():
+    """Frictionless semicircular arcs (n = 2, ψ = π, t = 0.2): the relaxations reach rest
+    by the documented force criterion (checked here from the contact table), and the
+    jammed network is hypostatic or isostatic, z ≤ 2·3 without rattlers (the small excess
+    allowed is the pressure above onset, P/k ~ 1e-6, 0.1 contacts per body at most)."""
+    shape = sesp.Shape.sesp(2, np.pi, thickness=0.2)
+    run = sesp.pack(shape, 64, seed=1, progress=False)
+    assert 0.38 < run.rlp < 0.5, run.rlp  # (the paper's LAMMPS runs: onset near 0.37)
+    assert run.rcp > run.rlp
+    assert run.table["converged"].all()
+    z = run._z_at(run.rlp)
+    assert 4.0 < z <= 6.1, z
+    frame, cts = run.frames["rlp"], run.contacts["rlp"]
+    force, torque, mean = _net_forces(frame, cts)
+    r = shape.bounding_radius
+    # |F| ≤ 1e-4 F̄ and |τ| / R ≤ 1e-4 F̄ on every body (the default tolerance)
+    assert np.hypot(force[:, 0], force[:, 1]).max() <= 1.0001e-4 * mean
+    assert np.abs(torque / r).max() <= 1.0001e-4 * mean
+
+
+def test_rings_touch_like_disks_of_their_outer_radius():
+    """A closed ring (n = 2, ψ = 0) is, for contacts, a disk of its outer radius: in a
+    jammed disk packing with the disks swapped for rings, every contact keeps its depth
+    and normal (to rounding), and no torque arises (all normals pass the centres)."""
+    t = 0.2
+    disk = sesp.Shape.disk(1 + t / 2)
+    run = sesp.pack(disk, 24, seed=3, progress=False)
+    frame = run.frames["rlp"]
+    ring = sesp.Shape.sesp(2, 0.0, thickness=t)
+    poses, box = frame.poses, frame.box
+    checked = 0
+    for a in range(len(poses)):
+        for b in range(a + 1, len(poses)):
+            cd = sesp.contacts(disk, poses[a], disk, poses[b], box)
+            cr = sesp.contacts(ring, poses[a], ring, poses[b], box)
+            assert len(cd) == len(cr), (a, b)
+            if len(cd):
+                checked += 1
+                assert cr.depths[0] == pytest.approx(cd.depths[0], abs=1e-10)
+                assert np.allclose(cr.normals[0], cd.normals[0], atol=1e-9)
+                arm = cr.points[0] - poses[a, :2]
+                assert abs(arm[0] * cr.normals[0, 1] - arm[1] * cr.normals[0, 0]) < 1e-9
+    assert checked >= len(poses)  # a jammed network: at least one contact per body

@@ -127,6 +127,7 @@ def pack(
     rcp_overlap: float,
     phi_max: float,
     search_tolerance: float,
+    dt_factor: float,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def wrapping(

@@ -150,6 +150,7 @@ def pack(
     onset_pressure: float = 1e-7,
     phi_max: float = 0.95,
     search_tolerance: float = 1e-3,
+    dt_factor: float = 1.0,
     progress=None,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
@@ -174,6 +175,8 @@ def pack(
         search_tolerance: chord tolerance of the polylines that *find* contacts (SeSPs
             sampled finer are resampled to it for the run). Contacts are placed on the
             exact curves, so it trades speed only; φ uses the given shapes' areas.
+        dt_factor: FIRE's time-step cap in units of the stiffest contact's 1/√K (1.0 is
+            0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
         progress: None (a bar for runs of 200+ particles), True/False, or a callable.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
@@ -205,6 +208,7 @@ def pack(
         ("rcp_overlap", rcp_overlap),
         ("onset_pressure", onset_pressure),
         ("search_tolerance", search_tolerance),
+        ("dt_factor", dt_factor),
     ):
         v = _convert.real(name, v)
         if not (math.isfinite(v) and v > 0):
@@ -237,6 +241,7 @@ def pack(
         "onset_pressure": onset_pressure,
         "phi_max": phi_max,
         "search_tolerance": search_tolerance,
+        "dt_factor": dt_factor,
         "sesp_version": _sesp.__version__,
     }
     t0 = time.perf_counter()
@@ -258,6 +263,7 @@ def pack(
             float(rcp_overlap),
             float(phi_max),
             float(search_tolerance),
+            float(dt_factor),
             cb,
         )
     parameters["seconds"] = time.perf_counter() - t0

@@ -667,7 +667,7 @@ fn frame_dict<'py>(
 /// onset / rcp / last frames, `interrupted`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, progress=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -687,6 +687,7 @@ fn pack<'py>(
     rcp_overlap: f64,
     phi_max: f64,
     search_tolerance: f64,
+    dt_factor: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
@@ -712,6 +713,8 @@ fn pack<'py>(
             max_steps,
             max_move,
             rest_depth,
+            rest_pressure: 0.0,
+            dt_factor,
             relaxer,
         },
         phi_step,

@@ -10,6 +10,9 @@
 //!   network with pressure P / k above `onset_pressure` (below jamming, overdamped
 //!   relaxation removes every overlap). Used as RLP until the rigidity analysis
 //!   (spanning rigid cluster) takes over;
+//!   A relaxation also stops once P / k falls to 1 % of `onset_pressure`: the state is
+//!   then unjammed by that criterion, and chasing its last overlaps to zero is the
+//!   slowest part of an unjammed relaxation;
 //! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
 //!   thinnest particle thickness; beyond it contacts are aphysical.
 
@@ -232,6 +235,8 @@ pub fn pack(
         .iter()
         .map(|s| s.thickness())
         .fold(f64::INFINITY, f64::min);
+    let mut relax_spec = spec.relax;
+    relax_spec.rest_pressure = relax_spec.rest_pressure.max(0.01 * spec.onset_pressure);
     let mut sys = System {
         shapes,
         species,
@@ -240,7 +245,7 @@ pub fn pack(
     };
     let phi_of = |b: &PeriodicBox| area_sum / (b.lx * b.ly);
     let t0 = Instant::now();
-    let first = relax(&mut sys, &spec.relax)?;
+    let first = relax(&mut sys, &relax_spec)?;
     let mut phi = phi_of(&sys.pbox);
     let mut rows = vec![row(
         &sys,
@@ -273,7 +278,7 @@ pub fn pack(
             .map(|p| Pose::new(p.x * scale, p.y * scale, p.angle))
             .collect();
         let t = Instant::now();
-        let out = relax(&mut sys, &spec.relax)?;
+        let out = relax(&mut sys, &relax_spec)?;
         let r = row(&sys, &out, target, spec, thin, t.elapsed().as_secs_f64());
         let too_deep = r.max_overlap > spec.rcp_overlap;
         let crossing = (r.jammed && onset.is_none()) || too_deep;

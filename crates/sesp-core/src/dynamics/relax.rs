@@ -39,6 +39,16 @@ pub struct RelaxSpec {
     /// largest overlap is this small is at rest (Hertz forces vanish as δ^{3/2}, so an
     /// unjammed state sheds its last overlaps only algebraically slowly).
     pub rest_depth: f64,
+    /// A state whose virial pressure P / k has fallen to this is at rest too (0: off).
+    /// The packing protocol sets 1 % of its onset criterion: such a state is unjammed
+    /// by that criterion, and following its overlaps to zero is the slowest part of an
+    /// unjammed relaxation (Hertz forces vanish as δ^{3/2}).
+    pub rest_pressure: f64,
+    /// FIRE's time step cap as a fraction of 1/√K, K the stiffest contact's stiffness ×
+    /// 12 (six contacts, both sides): 1.0 is 0.74 of the Gershgorin stability bound for
+    /// arcs (rotation coupling included). Larger is faster and leans on FIRE's
+    /// restarts; the measured cost and effect are in docs/accuracy_packing.md.
+    pub dt_factor: f64,
     /// The relaxer.
     pub relaxer: Relaxer,
 }
@@ -80,8 +90,11 @@ fn body_scales(sys: &System) -> (Vec<f64>, Vec<f64>) {
     (g, r)
 }
 
-fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize) -> bool {
+fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize, area: f64) -> bool {
     if contacts == 0 || f.max_depth <= spec.rest_depth {
+        return true;
+    }
+    if f.virial / (2.0 * area) <= spec.rest_pressure * spec.stiffness {
         return true;
     }
     let tol = spec.tolerance;
@@ -168,6 +181,13 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
             "finite and > 0",
         ));
     }
+    if !(spec.dt_factor.is_finite() && spec.dt_factor > 0.0 && spec.dt_factor <= 10.0) {
+        return Err(SespError::invalid(
+            "dt_factor",
+            spec.dt_factor,
+            "0 < dt_factor <= 10",
+        ));
+    }
     if !(spec.max_move.is_finite() && spec.max_move > 0.0) {
         return Err(SespError::invalid(
             "max_move",
@@ -176,6 +196,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
         ));
     }
     wrap(sys);
+    let area = sys.pbox.lx * sys.pbox.ly;
     let (g, r) = body_scales(sys);
     let k = spec.stiffness;
     let (mut f, mut nc, mut net) = evaluate(sys, k)?;
@@ -185,7 +206,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
             // dt in units where a unit force moves a body by dt; start where the
             // largest force moves a point by max_move, then adapt.
             let mut dt = f64::INFINITY;
-            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc) {
+            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
                 let v = generalised(&f, &g);
                 let speed = point_speed(&v, &g, &r);
                 let mut step = dt.min(spec.max_move / speed.max(1e-300));
@@ -222,16 +243,17 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
             let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5u32, 1.1, 0.5, 0.1, 0.99);
             let mut v = vec![[0.0f64; 3]; sys.poses.len()];
             // Time unit: unit mass per q; a contact of stiffness K oscillates with
-            // period 2π / √K, K ≤ 1.5 k √δ per contact. Start and cap dt from that.
+            // period 2π / √K, K ≤ 1.5 k √δ per contact. Start and cap dt from that
+            // (`dt_factor`).
             let stiff = |f: &Forces| {
                 let depth = f.max_depth.max(1e-3 * spec.max_move);
                 1.5 * k * depth.sqrt() * 6.0 * 2.0
             };
-            let mut dt_max = 0.3 / stiff(&f).sqrt();
+            let mut dt_max = spec.dt_factor / stiff(&f).sqrt();
             let mut dt = 0.1 * dt_max;
             let mut alpha = alpha0;
             let mut positive = 0u32;
-            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc) {
+            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
                 let fg = generalised(&f, &g);
                 let p: f64 = v
                     .iter()
@@ -282,13 +304,13 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                 nc = nc2;
                 net = net2;
                 // the stiffest contact sets how long a step may be
-                dt_max = 0.3 / stiff(&f).sqrt();
+                dt_max = spec.dt_factor / stiff(&f).sqrt();
                 dt = dt.min(dt_max);
                 steps += 1;
             }
         }
     }
-    let converged = at_rest(&f, &r, spec, nc);
+    let converged = at_rest(&f, &r, spec, nc, area);
     Ok(RelaxOutcome {
         steps,
         converged,
@@ -311,6 +333,8 @@ mod tests {
             max_steps: 100_000,
             max_move: 0.05,
             rest_depth: 1e-9,
+            rest_pressure: 0.0,
+            dt_factor: 1.0,
             relaxer,
         }
     }
