@@ -20,6 +20,8 @@ def test_bidisperse_disks_jam_at_084_with_z_4():
     isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003)."""
     run = sesp.pack(DISKS, [128, 128], seed=0, progress=False)
     assert abs(run.rlp - 0.84) < 0.01, run.rlp
+    # isostatic disks: the spanning rigid cluster and the pressure onset coincide
+    assert abs(run.onset - run.rlp) <= 1e-3
     assert abs(run._z_at(run.rlp) - 4.0) < 0.2
     assert run.rcp > run.rlp
     assert run.table["converged"].all()
@@ -114,7 +116,7 @@ def test_cli_pack(tmp_path):
         text=True,
         check=True,
     )
-    assert res.stdout.startswith("RLP (pressure onset)") and out.stat().st_size > 1000
+    assert res.stdout.startswith("RLP (spanning rigid cluster)") and out.stat().st_size > 1000
 
 
 def test_jammed_disks_have_a_spanning_rigid_cluster():
@@ -160,12 +162,14 @@ def test_semicircles_jam_hypostatic_and_at_rest():
     allowed is the pressure above onset, P/k ~ 1e-6, 0.1 contacts per body at most)."""
     shape = sesp.Shape.sesp(2, np.pi, thickness=0.2)
     run = sesp.pack(shape, 64, seed=1, progress=False)
-    assert 0.38 < run.rlp < 0.5, run.rlp  # (the paper's LAMMPS runs: onset near 0.37)
-    assert run.rcp > run.rlp
+    assert 0.38 < run.onset < 0.5, run.onset  # (the paper's LAMMPS runs: onset near 0.37)
+    assert run.rcp > run.onset
+    # a spanning rigid cluster needs z ≈ 6: hypostatic packings reach it later, if at all
+    assert np.isnan(run.rlp) or run.rlp >= run.onset
     assert run.table["converged"].all()
-    z = run._z_at(run.rlp)
+    z = run._z_at(run.onset)
     assert 4.0 < z <= 6.1, z
-    frame, cts = run.frames["rlp"], run.contacts["rlp"]
+    frame, cts = run.frames["onset"], run.contacts["onset"]
     force, torque, mean = _net_forces(frame, cts)
     r = shape.bounding_radius
     # |F| ≤ 1e-4 F̄ and |τ| / R ≤ 1e-4 F̄ on every body (the default tolerance)

@@ -307,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     k = sub.add_parser(
         "pack",
-        help="quasi-static compression to jamming (RLP by pressure onset) and RCP",
+        help="quasi-static compression to RLP (spanning rigid cluster) and RCP",
         description="Compress a random dispersion with Hertzian contacts, relaxing to rest "
         "after each increment; prints RLP, RCP and z; --out writes the per-increment table.",
     )

@@ -6,10 +6,13 @@ system relaxes to rest (FIRE by default, or overdamped motion), contacts repelli
 with F = k δ^{3/2}. Near two transitions the increment is bisected down to
 ``precision``:
 
-- **RLP** here is the *jamming onset*: the first relaxed state that keeps a
-  force-balanced contact network, P / k > ``onset_pressure``. (The paper's RLP is where
-  the largest rigid cluster spans the box; until the pebble game is wired into the
-  runs, ``PackingRun.rlp`` is the pressure onset and ``rlp_method`` says so.)
+- **RLP**: the first relaxed state whose largest rigid cluster (pebble game on the
+  contacts, :func:`sesp.rigidity.analyse`) wraps the periodic box, the paper's
+  definition. Every row also says whether the state is *jammed* by pressure,
+  P / k > ``onset_pressure``; ``PackingRun.onset`` is the first such state (bisected
+  too). Frictionless SeSPs jam hypostatically (z < 6 without rattlers, held by their
+  curvature), so no rigid cluster spans there; their RLP by this definition comes
+  later or not before RCP.
 - **RCP**: the last relaxed state whose largest overlap stays below ``rcp_overlap`` x
   the thinnest thickness (default 0.05: a 5 % indentation is where Hertz contacts on a
   thin wall stop being a small-strain law).
@@ -42,10 +45,16 @@ class PackingRun:
     Attributes:
         table: one row per accepted increment: ``phi, number_density, z, z_nonrattler,
             rattler_fraction, pressure, energy, max_overlap, steps, seconds, converged,
-            jammed`` (``max_overlap`` in units of the thinnest thickness).
+            jammed, rigid_fraction, spans, floppy_modes`` (``max_overlap`` in units of
+            the thinnest thickness; ``rigid_fraction`` the largest rigid cluster's share
+            of all bodies).
         rlp, rcp: packing fractions (NaN where not reached).
-        rlp_method: how ``rlp`` was found ("pressure onset").
-        frames: Configurations by label: ``"start"``, ``"rlp"``, ``"rcp"`` (when
+        onset: the first φ jammed by pressure, bisected like RLP (NaN where none).
+            Frictionless non-spherical particles jam hypostatically (z < 6): the
+            one-bar-per-contact game is then floppy at the onset and RLP comes later
+            or not at all (NaN).
+        rlp_method: how ``rlp`` was found ("spanning rigid cluster").
+        frames: Configurations by label: ``"start"``, ``"onset"``, ``"rlp"``, ``"rcp"`` (when
             reached) and ``"last"``.
         contacts: per frame label, a Polars table of its contact points (i, j, point,
             normal, depth, branch vector).
@@ -58,12 +67,19 @@ class PackingRun:
             pl.col("steps").cast(pl.Int64),
             pl.col("converged").cast(pl.Boolean),
             pl.col("jammed").cast(pl.Boolean),
+            pl.col("spans").cast(pl.Boolean),
+            pl.col("floppy_modes").cast(pl.Int64),
         )
         self.parameters = parameters
-        self.rlp_method = "pressure onset"
+        self.rlp_method = "spanning rigid cluster"
         self.frames: dict[str, Configuration] = {"start": start}
         self.contacts: dict[str, pl.DataFrame] = {}
-        for label, key in (("rlp", "onset"), ("rcp", "rcp"), ("last", "last")):
+        for label, key in (
+            ("onset", "onset"),
+            ("rlp", "rlp"),
+            ("rcp", "rcp"),
+            ("last", "last"),
+        ):
             f = raw[key]
             if f is None:
                 continue
@@ -82,7 +98,8 @@ class PackingRun:
                     "by": f["branch"][:, 1],
                 }
             )
-        self.rlp = raw["onset"]["phi"] if raw["onset"] is not None else math.nan
+        self.rlp = raw["rlp"]["phi"] if raw["rlp"] is not None else math.nan
+        self.onset = raw["onset"]["phi"] if raw["onset"] is not None else math.nan
         self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
         self.interrupted = bool(raw["interrupted"])
 
@@ -107,6 +124,7 @@ class PackingRun:
             "rlp": self.rlp,
             "rcp": self.rcp,
             "rlp_method": self.rlp_method,
+            "onset": self.onset,
             "frames": {
                 k: {"poses": c.poses.tolist(), "box": list(c.box), "species": c.species.tolist()}
                 for k, c in self.frames.items()
@@ -117,11 +135,12 @@ class PackingRun:
         return path
 
     def summary(self) -> str:
-        """One line: RLP, RCP, increments, z_nr at RLP, time."""
+        """One line: RLP, pressure onset, RCP, increments, z_nr at RLP and onset, time."""
         last = self.table.row(-1, named=True)
         return (
-            f"RLP ({self.rlp_method}) φ = {self.rlp:.4f}, RCP φ = {self.rcp:.4f}; "
-            f"{len(self.table)} increments, z_nr at RLP = {self._z_at(self.rlp):.3f}, "
+            f"RLP ({self.rlp_method}) φ = {self.rlp:.4f}, onset φ = {self.onset:.4f}, "
+            f"RCP φ = {self.rcp:.4f}; {len(self.table)} increments, z_nr at RLP = "
+            f"{self._z_at(self.rlp):.3f}, at onset = {self._z_at(self.onset):.3f}, "
             f"{self.table['seconds'].sum():.1f} s; last φ = {last['phi']:.4f}"
         )
 

@@ -664,7 +664,7 @@ fn frame_dict<'py>(
 }
 
 /// Quasi-static compression (see `sesp.pack`): dict of rows (column arrays), the
-/// onset / rcp / last frames, `interrupted`, and `failure` (the Python exception that
+/// onset / rlp / rcp / last frames, `interrupted`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept).
 #[pyfunction]
 #[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, progress=None))]
@@ -745,10 +745,17 @@ fn pack<'py>(
     rows.set_item("seconds", col(&|r| r.seconds))?;
     rows.set_item("converged", col(&|r| r.converged as u8 as f64))?;
     rows.set_item("jammed", col(&|r| r.jammed as u8 as f64))?;
+    rows.set_item("rigid_fraction", col(&|r| r.rigid_fraction))?;
+    rows.set_item("spans", col(&|r| r.spans as u8 as f64))?;
+    rows.set_item("floppy_modes", col(&|r| r.floppy_modes as f64))?;
     d.set_item("rows", rows)?;
     d.set_item(
         "onset",
         r.onset.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+    )?;
+    d.set_item(
+        "rlp",
+        r.rlp.as_ref().map(|f| frame_dict(py, f)).transpose()?,
     )?;
     d.set_item(
         "rcp",

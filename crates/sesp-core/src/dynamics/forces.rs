@@ -115,6 +115,9 @@ pub struct Forces {
     pub energy: f64,
     /// Σ branch · force on j (the contact virial; pressure = virial / (2 A)).
     pub virial: f64,
+    /// Σ |branch · force on j|: bounds the virial whatever its sign (nested concave
+    /// contacts push centres together and count negative in `virial`).
+    pub virial_abs: f64,
     /// Mean contact force magnitude (0 without contacts).
     pub mean_force: f64,
     /// Largest overlap depth.
@@ -129,6 +132,7 @@ pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
         torque: vec![0.0; n],
         energy: 0.0,
         virial: 0.0,
+        virial_abs: 0.0,
         mean_force: 0.0,
         max_depth: 0.0,
     };
@@ -147,7 +151,9 @@ pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
         f.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
         f.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
         f.energy += 0.4 * mag * c.depth;
-        f.virial += c.branch[0] * fj[0] + c.branch[1] * fj[1];
+        let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
+        f.virial += w;
+        f.virial_abs += w.abs();
         f.max_depth = f.max_depth.max(c.depth);
         total += mag;
     }

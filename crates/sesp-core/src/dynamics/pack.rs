@@ -6,13 +6,17 @@
 //! bisection of the increment (revert to the last accepted state, halve Δφ) down to
 //! `precision`, so they are found to that precision without fine steps everywhere:
 //!
-//! - the jamming onset: the first relaxed state that keeps a force-balanced contact
-//!   network with pressure P / k above `onset_pressure` (below jamming, overdamped
-//!   relaxation removes every overlap). Used as RLP until the rigidity analysis
-//!   (spanning rigid cluster) takes over;
-//!   A relaxation also stops once P / k falls to 1 % of `onset_pressure`: the state is
-//!   then unjammed by that criterion, and chasing its last overlaps to zero is the
-//!   slowest part of an unjammed relaxation;
+//! - RLP: the first relaxed state whose largest rigid cluster (pebble game on the
+//!   contact network, [`crate::rigidity::analyse`]) wraps the periodic box. Each row
+//!   also says whether the state is *jammed* by pressure (P / k above
+//!   `onset_pressure`); for frictionless packings the two coincide within the
+//!   bisection's precision in the tests, and the onset is reported beside RLP. Both
+//!   are bisected. Frictionless non-spherical particles jam *hypostatically*
+//!   (z < 6, held by curvature): one bar per contact then leaves the (3, 3) game
+//!   floppy and no rigid cluster spans at the onset; RLP comes later or not at all.
+//!   A relaxation also stops once its pressure scale falls to 1 % of `onset_pressure`:
+//!   the state is then unjammed by that criterion, and chasing its last overlaps to
+//!   zero is the slowest part of an unjammed relaxation;
 //! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
 //!   thinnest particle thickness; beyond it contacts are aphysical.
 
@@ -69,6 +73,12 @@ pub struct Row {
     pub converged: bool,
     /// Wall time of the increment.
     pub seconds: f64,
+    /// Bodies in the largest rigid cluster / all bodies.
+    pub rigid_fraction: f64,
+    /// Whether the largest rigid cluster wraps the box.
+    pub spans: bool,
+    /// Floppy modes of the non-rattlers' network (the trivial ones included).
+    pub floppy_modes: u64,
     /// Whether this state counts as jammed (onset criterion).
     pub jammed: bool,
 }
@@ -91,8 +101,10 @@ pub struct Frame {
 pub struct Packing {
     /// One row per accepted increment (the start included).
     pub rows: Vec<Row>,
-    /// The jamming-onset state (RLP by pressure onset), if reached.
+    /// The first state jammed by pressure, if reached.
     pub onset: Option<Frame>,
+    /// The RLP state (first spanning rigid cluster), if reached.
+    pub rlp: Option<Frame>,
     /// The RCP state, if reached.
     pub rcp: Option<Frame>,
     /// The last accepted state.
@@ -114,35 +126,12 @@ fn min_contacts(shape: &Shape) -> u32 {
 /// Rattlers removed iteratively: a body with fewer than its minimum contacts among the
 /// remaining bodies is a rattler, and removing it may make its neighbours rattlers.
 pub fn rattlers(shapes: &[Shape], species: &[u32], network: &[PairContact]) -> Vec<bool> {
-    let n = species.len();
-    let mut count = vec![0u32; n];
-    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for c in network {
-        count[c.i as usize] += 1;
-        count[c.j as usize] += 1;
-        nbrs[c.i as usize].push(c.j);
-        nbrs[c.j as usize].push(c.i);
-    }
     let need: Vec<u32> = species
         .iter()
         .map(|&s| min_contacts(&shapes[s as usize]))
         .collect();
-    let mut out = vec![false; n];
-    let mut stack: Vec<usize> = (0..n).filter(|&i| count[i] < need[i]).collect();
-    while let Some(i) = stack.pop() {
-        if out[i] {
-            continue;
-        }
-        out[i] = true;
-        for &j in &nbrs[i] {
-            let j = j as usize;
-            count[j] -= 1;
-            if !out[j] && count[j] < need[j] {
-                stack.push(j);
-            }
-        }
-    }
-    out
+    let pairs: Vec<(u32, u32)> = network.iter().map(|c| (c.i, c.j)).collect();
+    crate::rigidity::rattlers(&need, &pairs)
 }
 
 fn row(
@@ -152,7 +141,7 @@ fn row(
     spec: &PackSpec,
     thin: f64,
     seconds: f64,
-) -> Row {
+) -> Result<Row> {
     let n = sys.species.len() as f64;
     let area = sys.pbox.lx * sys.pbox.ly;
     let rat = rattlers(sys.shapes, sys.species, &out.network);
@@ -163,7 +152,21 @@ fn row(
         .filter(|c| !rat[c.i as usize] && !rat[c.j as usize])
         .count();
     let pressure = out.forces.virial / (2.0 * area);
-    Row {
+    let disks = sys.shapes.iter().all(|s| s.vertices().len() == 1);
+    let pairs: Vec<(u32, u32, [f64; 2])> =
+        out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
+    // the game only where a rigid cluster can exist: some body outside the rattlers
+    let rig = if kept > 0 {
+        Some(crate::rigidity::analyse(
+            sys.species.len(),
+            &pairs,
+            disks,
+            &sys.pbox,
+        )?)
+    } else {
+        None
+    };
+    Ok(Row {
         phi,
         density: n / area,
         z: 2.0 * out.contacts as f64 / n,
@@ -179,10 +182,13 @@ fn row(
         steps: out.steps,
         converged: out.converged,
         seconds,
+        rigid_fraction: rig.as_ref().map_or(0.0, |r| r.largest_fraction()),
+        spans: rig.as_ref().is_some_and(|r| r.spans()),
+        floppy_modes: rig.as_ref().map_or(0, |r| r.game.floppy_modes),
         jammed: out.contacts > 0
             && out.converged
             && pressure / spec.relax.stiffness > spec.onset_pressure,
-    }
+    })
 }
 
 /// Compresses `poses` in `pbox` from their packing fraction, as described above.
@@ -254,19 +260,23 @@ pub fn pack(
         spec,
         thin,
         t0.elapsed().as_secs_f64(),
-    )];
+    )?];
     let mut last = Frame {
         poses: sys.poses.clone(),
         pbox: sys.pbox,
         phi,
         network: first.network.clone(),
     };
+    let mut rlp: Option<Frame> = None;
     let mut onset: Option<Frame> = None;
     let mut rcp: Option<Frame> = None;
     let mut step = spec.phi_step;
     let mut interrupted = false;
     if rows[0].jammed {
         onset = Some(last.clone());
+    }
+    if rows[0].spans && rows[0].converged {
+        rlp = Some(last.clone());
     }
     while phi < spec.phi_max {
         let target = (phi + step).min(spec.phi_max);
@@ -279,9 +289,11 @@ pub fn pack(
             .collect();
         let t = Instant::now();
         let out = relax(&mut sys, &relax_spec)?;
-        let r = row(&sys, &out, target, spec, thin, t.elapsed().as_secs_f64());
+        let r = row(&sys, &out, target, spec, thin, t.elapsed().as_secs_f64())?;
         let too_deep = r.max_overlap > spec.rcp_overlap;
-        let crossing = (r.jammed && onset.is_none()) || too_deep;
+        let spanning = r.spans && r.converged && rlp.is_none();
+        let jamming = r.jammed && onset.is_none();
+        let crossing = spanning || jamming || too_deep;
         if crossing && step > spec.precision {
             step *= 0.5; // back to `last`, smaller increment
             continue;
@@ -297,8 +309,12 @@ pub fn pack(
             phi,
             network: out.network,
         };
-        if r.jammed && onset.is_none() {
+        if jamming {
             onset = Some(last.clone());
+            step = spec.phi_step;
+        }
+        if spanning {
+            rlp = Some(last.clone());
             step = spec.phi_step;
         }
         rows.push(r);
@@ -310,6 +326,7 @@ pub fn pack(
     Ok(Packing {
         rows,
         onset,
+        rlp,
         rcp,
         last,
         interrupted,

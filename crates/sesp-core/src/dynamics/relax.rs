@@ -39,7 +39,8 @@ pub struct RelaxSpec {
     /// largest overlap is this small is at rest (Hertz forces vanish as δ^{3/2}, so an
     /// unjammed state sheds its last overlaps only algebraically slowly).
     pub rest_depth: f64,
-    /// A state whose virial pressure P / k has fallen to this is at rest too (0: off).
+    /// A state whose pressure scale Σ|branch · F| / (2 A k) has fallen to this is at rest
+    /// too (0: off).
     /// The packing protocol sets 1 % of its onset criterion: such a state is unjammed
     /// by that criterion, and following its overlaps to zero is the slowest part of an
     /// unjammed relaxation (Hertz forces vanish as δ^{3/2}).
@@ -94,7 +95,8 @@ fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize, area: f64) 
     if contacts == 0 || f.max_depth <= spec.rest_depth {
         return true;
     }
-    if f.virial / (2.0 * area) <= spec.rest_pressure * spec.stiffness {
+    // |virial|, not the virial: nested contacts count negative and would pass for rest
+    if f.virial_abs / (2.0 * area) <= spec.rest_pressure * spec.stiffness {
         return true;
     }
     let tol = spec.tolerance;

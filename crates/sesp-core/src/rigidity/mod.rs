@@ -3,8 +3,10 @@
 //! Works on graphs alone (bodies and bars, with branch vectors for the periodic
 //! spanning test); the packing code turns contacts into bars.
 
+pub mod network;
 pub mod pebble;
 pub mod spanning;
 
+pub use network::{analyse, rattlers, NetworkRigidity};
 pub use pebble::{pebble_game, PebbleGame};
 pub use spanning::wrapping;
