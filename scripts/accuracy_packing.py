@@ -1,6 +1,7 @@
-"""What packing accuracy costs in time: φ_RLP (pressure onset) and φ_RCP of frictionless
-semicircular arcs against seconds, one knob of `sesp.pack` at a time away from the
-defaults. Writes docs/accuracy_packing.md and a plot.
+"""What packing accuracy costs in time: the jamming onset φ_J (pressure), φ_RLP
+(spanning rigid cluster, where reached) and φ_RCP of frictionless semicircular arcs
+against seconds, one knob of `sesp.pack` at a time away from the defaults. Writes
+docs/accuracy_packing.md and a plot.
 
     python scripts/accuracy_packing.py [--seeds 3] [--n 32] [--workers 2]
 
@@ -52,7 +53,8 @@ def run_one(job):
         kw[knob] = value
     shape = sesp.Shape.sesp(2, math.pi, thickness=0.2)
     run = sesp.pack(shape, n, seed=seed, progress=False, **kw)
-    return (knob, value, seed, run.rlp, run.rcp, run.parameters["seconds"], run._z_at(run.rlp))
+    sec = run.parameters["seconds"]
+    return (knob, value, seed, run.onset, run.rcp, sec, run._z_at(run.onset), run.rlp)
 
 
 def main() -> None:
@@ -67,17 +69,19 @@ def main() -> None:
         jobs += [(knob, v, s, args.n) for v in values for s in range(args.seeds)]
     results = {}
     with ProcessPoolExecutor(args.workers) as ex:
-        for knob, value, seed, rlp, rcp, sec, z in ex.map(run_one, jobs):
-            print(knob, value, seed, f"rlp {rlp:.4f} rcp {rcp:.4f} z {z:.3f} {sec:.1f} s", flush=True)
-            results.setdefault((knob, value), []).append((rlp, rcp, sec, z))
+        for knob, value, seed, onset, rcp, sec, z, rlp in ex.map(run_one, jobs):
+            print(knob, value, seed, f"onset {onset:.4f} rcp {rcp:.4f} rlp {rlp:.4f}", flush=True)
+            results.setdefault((knob, value), []).append((onset, rcp, sec, z, rlp))
 
     def stats(key):
         a = np.array(results[key])
         m = a.mean(axis=0)
-        e = a.std(axis=0, ddof=1) / math.sqrt(len(a)) if len(a) > 1 else np.zeros(4)
-        return m, e
+        e = a.std(axis=0, ddof=1) / math.sqrt(len(a)) if len(a) > 1 else np.zeros(5)
+        # RLP (spanning) is NaN where no rigid cluster spanned before RCP: count those
+        m[4] = np.nanmean(a[:, 4]) if np.isfinite(a[:, 4]).any() else math.nan
+        return m, e, int(np.isfinite(a[:, 4]).sum())
 
-    ref, ref_err = stats((None, None))
+    ref, ref_err, _ = stats((None, None))
 
     import matplotlib
 
@@ -85,14 +89,16 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
-    for col, (ax, name) in enumerate(zip(axes, ["φ_RLP (pressure onset)", "φ_RCP"], strict=True)):
+    names = ["φ_J (pressure onset)", "φ_RCP"]
+    for col, (ax, name) in enumerate(zip(axes, names, strict=True)):
         ax.axhspan(0, ref_err[col], color="0.9", label="defaults' standard error")
         ax.plot(ref[2], 0, "k*", ms=10, label="defaults")
         for k, (knob, values) in enumerate(KNOBS.items()):
             pts = [(ref[2], 0.0, "default")]
             for v in values:
-                m, _ = stats((knob, v))
-                pts.append((m[2], abs(m[col] - ref[col]), f"{v:g}" if not isinstance(v, str) else v))
+                m = stats((knob, v))[0]
+                lab = v if isinstance(v, str) else f"{v:g}"
+                pts.append((m[2], abs(m[col] - ref[col]), lab))
             pts.sort()
             ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=f"C{k}", label=knob)
             for x, y, lab in pts[1:] if pts[0][2] == "default" else pts:
@@ -113,27 +119,30 @@ def main() -> None:
         f"on {platform.machine()} ({os.cpu_count()} cores, one thread per run), sesp "
         f"{__import__('sesp').__version__}. Shape: semicircular arcs n = 2, ψ = π, t = 0.2, "
         f"N = {args.n}, frictionless Hertz, from φ = 0.1. Each setting changes one knob of "
-        "`sesp.pack` from the defaults and runs the same seeds. φ_RLP here is the pressure "
-        "onset (P/k > 1e-7 in a state at rest). Seconds are absolute (machine-dependent); "
-        "their ratios to the defaults' row are the stable part.",
+        "`sesp.pack` from the defaults and runs the same seeds. φ_J is the pressure onset "
+        "(P/k > 1e-7 in a state at rest); φ_RLP the first spanning rigid cluster, averaged "
+        "over the seeds where one spanned before RCP (frictionless arcs jam hypostatically, "
+        "so it often does not). Seconds are absolute (machine-dependent); their ratios to "
+        "the defaults' row are the stable part.",
         "",
         "![shift vs time](accuracy_packing.png)",
         "",
-        "| knob | value | φ_RLP | ± | φ_RCP | ± | z_nr at RLP | seconds | time / defaults |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| knob | value | φ_J | ± | φ_RCP | ± | z_nr at φ_J | φ_RLP (seeds) | seconds "
+        "| time / defaults |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
 
-    def row(label, value, m, e):
+    def row(label, value, key):
+        m, e, k = stats(key)
         lines.append(
             f"| {label} | {value} | {m[0]:.4f} | {e[0]:.4f} | {m[1]:.4f} | {e[1]:.4f} | "
-            f"{m[3]:.3f} | {m[2]:.1f} | {m[2] / ref[2]:.2f} |"
+            f"{m[3]:.3f} | {m[4]:.4f} ({k}) | {m[2]:.1f} | {m[2] / ref[2]:.2f} |"
         )
 
-    row("(defaults)", "", ref, ref_err)
+    row("(defaults)", "", (None, None))
     for knob, values in KNOBS.items():
         for v in values:
-            m, e = stats((knob, v))
-            row(knob, v if isinstance(v, str) else f"{v:g}", m, e)
+            row(knob, v if isinstance(v, str) else f"{v:g}", (knob, v))
     lines += [
         "",
         "Defaults: "
