@@ -130,6 +130,13 @@ def pack(
     dt_factor: float,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
+def network_rigidity(
+    n_bodies: int,
+    pairs: npt.NDArray[np.int64],
+    branch: npt.NDArray[np.float64],
+    disks: bool,
+    box: tuple[float, float],
+) -> dict[str, Any]: ...
 def wrapping(
     n_bodies: int,
     bars: npt.NDArray[np.int64],

@@ -103,10 +103,13 @@ class PackingRun:
         self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
         self.interrupted = bool(raw["interrupted"])
 
-    def rigidity(self, label: str = "rlp"):
-        """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`)."""
+    def rigidity(self, label: str | None = None):
+        """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`); by default
+        ``"rlp"``, or ``"onset"`` where no rigid cluster spanned."""
         from .rigidity import analyse
 
+        if label is None:
+            label = "rlp" if "rlp" in self.contacts else "onset"
         if label not in self.contacts:
             raise ParameterError(
                 f"label = {label!r}: frames with contacts are {list(self.contacts)}"

@@ -74,6 +74,10 @@ def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  #
     if b.ndim != 2 or b.shape[1] != 2 or not np.issubdtype(b.dtype, np.integer):
         raise ParameterError(f"bars must be an (E, 2) integer array, not {b.dtype} {b.shape}")
     raw = _sesp.pebble_game(int(n_bodies), np.ascontiguousarray(b, dtype=np.int64), int(k), int(l))
+    return _result(raw, k, l)
+
+
+def _result(raw: dict, k: int, l: int) -> PebbleResult:  # noqa: E741
     return PebbleResult(
         independent=raw["independent"],
         floppy_modes=int(raw["floppy_modes"]),
@@ -120,33 +124,15 @@ def analyse(conf, contacts) -> RigidityAnalysis:
 
     ``conf`` is a :class:`~sesp.Configuration`, ``contacts`` its contact table
     (``PackingRun.contacts[label]``: columns i, j, bx, by)."""
-    n = conf.n
-    i = contacts["i"].to_numpy().astype(np.int64)
-    j = contacts["j"].to_numpy().astype(np.int64)
-    branch = contacts.select("bx", "by").to_numpy()
+    pairs = contacts.select("i", "j").to_numpy().astype(np.int64).reshape(-1, 2)
+    branch = contacts.select("bx", "by").to_numpy().astype(np.float64).reshape(-1, 2)
     disks = all(len(s.vertices) == 1 for s in conf.shapes)
-    if disks and len(i):
-        _, first = np.unique(np.column_stack([i, j]), axis=0, return_index=True)
-        first = np.sort(first)
-        i, j, branch = i[first], j[first], branch[first]
-    need = 3 if disks else 4
-    alive = np.ones(n, dtype=bool)
-    keep = np.ones(len(i), dtype=bool)
-    while True:
-        counts = np.bincount(i[keep], minlength=n) + np.bincount(j[keep], minlength=n)
-        dead = alive & (counts < need)
-        if not dead.any():
-            break
-        alive &= ~dead
-        keep &= alive[i] & alive[j]
-    bars = np.column_stack([i[keep], j[keep]])
-    k, l = (2, 3) if disks else (3, 3)  # noqa: E741
-    game = pebble_game(n, bars, k, l)
-    wraps = _sesp.wrapping(
-        n,
-        np.ascontiguousarray(bars, dtype=np.int64),
-        np.ascontiguousarray(branch[keep]),
-        np.ascontiguousarray(game.bar_cluster),
+    raw = _sesp.network_rigidity(
+        conf.n,
+        np.ascontiguousarray(pairs),
+        np.ascontiguousarray(branch),
+        disks,
         conf.box,
     )
-    return RigidityAnalysis(game, ~alive, wraps, bars)
+    k, l = (2, 3) if disks else (3, 3)  # noqa: E741
+    return RigidityAnalysis(_result(raw, k, l), raw["rattler"], raw["wraps"], raw["bars"])

@@ -1,6 +1,8 @@
 //! Criterion group `md`: one contact-network + Hertz force evaluation of bidisperse
 //! disks (1:1.4) and of semicircles (n = 2, ψ = π, t = 0.2) affinely compressed from a
 //! random dispersion to φ = 0.8 (disks) / 0.35 (semicircles), N ∈ {100, 500, 2000, 10⁴}.
+//! Semicircles are sampled at the packing's default search tolerance (1e-3), as `pack`
+//! runs them; their contacts are placed on the exact curve.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sesp_core::dynamics::{hertz, System};
@@ -43,15 +45,12 @@ fn bench_md(c: &mut Criterion) {
     let mut g = c.benchmark_group("md");
     g.sample_size(10);
     let disks = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
-    let semi = [Shape::sesp(2.0, PI, 0.2, None, 1.0, None).unwrap()];
+    let semi = [Shape::sesp(2.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap()];
     for n in [100u64, 500, 2000, 10_000] {
         for (label, shapes, counts, phi) in [
             ("disks", &disks[..], vec![n / 2, n - n / 2], 0.8),
             ("semicircles", &semi[..], vec![n], 0.35),
         ] {
-            if label == "semicircles" && n > 2000 {
-                continue;
-            }
             let (species, poses, pbox) = squeezed(shapes, counts, phi);
             let sys = System {
                 shapes,

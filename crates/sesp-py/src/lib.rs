@@ -609,6 +609,16 @@ fn pebble_game<'py>(
         sesp_core::rigidity::pebble_game(n_bodies, &list, k, l)
     })?;
     let d = PyDict::new(py);
+    game_items(py, &d, r)?;
+    Ok(d)
+}
+
+/// The pebble game's arrays into `d` (shared by the game and the network analysis).
+fn game_items<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    r: sesp_core::rigidity::PebbleGame,
+) -> PyResult<()> {
     d.set_item(
         "independent",
         Array1::from_vec(r.independent).into_pyarray(py),
@@ -626,6 +636,51 @@ fn pebble_game<'py>(
         "cluster_sizes",
         Array1::from_vec(r.cluster_sizes).into_pyarray(py),
     )?;
+    Ok(())
+}
+
+/// Rigid clusters of a contact network (see `sesp.rigidity.analyse`): rattlers, the
+/// bars played, the game, and per cluster whether it wraps the box.
+#[pyfunction]
+fn network_rigidity<'py>(
+    py: Python<'py>,
+    n_bodies: usize,
+    pairs: PyReadonlyArray2<'py, i64>,
+    branch: PyReadonlyArray2<'py, f64>,
+    disks: bool,
+    r#box: (f64, f64),
+) -> PyResult<Bound<'py, PyDict>> {
+    let list = bar_list(py, &pairs, n_bodies)?;
+    let br: Vec<[f64; 2]> = branch
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1]])
+        .collect();
+    if br.len() != list.len() {
+        return Err(param(
+            py,
+            "branch",
+            format!("{} rows", br.len()),
+            &format!("one branch vector per contact ({})", list.len()),
+        ));
+    }
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let contacts: Vec<(u32, u32, [f64; 2])> = list
+        .iter()
+        .zip(&br)
+        .map(|(b, v)| (b[0], b[1], *v))
+        .collect();
+    let r = guarded(py, move || {
+        sesp_core::rigidity::analyse(n_bodies, &contacts, disks, &bx)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;
+    let bars = Array2::from_shape_fn((r.bars.len(), 2), |(e, k)| r.bars[e][k] as i64);
+    d.set_item("bars", bars.into_pyarray(py))?;
+    let wraps: Vec<(bool, bool)> = r.wraps.iter().map(|w| (w[0], w[1])).collect();
+    d.set_item("wraps", wraps)?;
+    game_items(py, &d, r.game)?;
     Ok(d)
 }
 
@@ -812,6 +867,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pebble_game, m)?)?;
     m.add_function(wrap_pyfunction!(pack, m)?)?;
     m.add_function(wrap_pyfunction!(wrapping, m)?)?;
+    m.add_function(wrap_pyfunction!(network_rigidity, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
