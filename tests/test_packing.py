@@ -200,3 +200,16 @@ def test_rings_touch_like_disks_of_their_outer_radius():
                 arm = cr.points[0] - poses[a, :2]
                 assert abs(arm[0] * cr.normals[0, 1] - arm[1] * cr.normals[0, 0]) < 1e-9
     assert checked >= len(poses)  # a jammed network: at least one contact per body
+
+
+@pytest.mark.parametrize("stiffness", [1e-3, 1e3])
+def test_stiffness_spanning_six_decades_gives_the_same_jamming(stiffness):
+    """Hertz k only sets the force scale: with the onset criterion on P/k and the time
+    step from the contact stiffness, k = 1e-3 and 1e3 jam where k = 1 does (the
+    trajectories differ only by rounding, so to the bisection's precision)."""
+    ref = sesp.pack(DISKS, [16, 16], seed=2, progress=False)
+    run = sesp.pack(DISKS, [16, 16], seed=2, stiffness=stiffness, progress=False)
+    assert np.isfinite(run.table["pressure"].to_numpy()).all()
+    assert run.table["converged"].all()
+    assert abs(run.rlp - ref.rlp) <= 2e-3, (run.rlp, ref.rlp)
+    assert abs(run._z_at(run.rlp) - ref._z_at(ref.rlp)) < 0.3
