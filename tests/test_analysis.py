@@ -203,3 +203,49 @@ def test_same_output_on_one_and_two_threads():
         )
         out.append(res.stdout.split())
     assert [o[0] for o in out] == ["1", "2"] and out[0][1] == out[1][1]
+
+
+def test_rcm_of_bidisperse_disks_uses_the_analytic_mean_excluded_area(tmp_path):
+    """⟨A_ex⟩ of a 50:50 mixture of disks r = 0.5, 0.7 is Σ x_a x_b π(r_a + r_b)² =
+    (π/4)(1 + 2·1.2² + 1.4²) = 4.5867; the Monte Carlo value (10⁶ samples per pair,
+    relative error ~1e-3) must match it within 4σ, and ρ·⟨A_ex⟩ follows."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    disks = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]
+    run = sesp.pack(disks, [16, 16], seed=1, progress=False)
+    t = sesp.analysis.rcm(run)
+    exact = np.pi / 4 * (1 + 2 * 1.2**2 + 1.4**2)
+    aex = t["excluded_area"][0]
+    assert abs(aex - exact) < 4 * 2.5e-3 * exact, aex
+    assert np.allclose(t["rho_aex"], t["number_density"] * aex)
+    assert t["is_rlp"].sum() == 1 and t["is_rcp"].sum() == 1
+    given = sesp.analysis.rcm(run, excluded_area=exact)
+    assert given["rho_aex"][0] == pytest.approx(given["number_density"][0] * exact)
+    ax = sesp.plot.rcm(t, labels=["disks"])
+    ax.figure.savefig(tmp_path / "rcm.png")
+    assert len(ax.lines) == 4  # the run, RLP, RCP, and the model's line
+    with pytest.raises(sesp.errors.ParameterError, match="excluded_area"):
+        sesp.analysis.rcm(run, excluded_area=-1.0)
+
+
+def test_critical_fractions_table_and_figure(tmp_path):
+    """Replicas of one shape are averaged (mean and standard error of the mean), RLP over
+    the replicas where a rigid cluster spanned; one row per shape; the figure draws."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    shapes = [sesp.Shape.sesp(2, 0.0, thickness=0.3), sesp.Shape.sesp(4, 0.0, thickness=0.3)]
+    runs = [sesp.pack(s, 12, seed=k, progress=False) for s in shapes for k in (0, 1)]
+    t = sesp.analysis.critical_fractions(runs)
+    assert t["replicas"].to_list() == [2, 2] and t["n"].to_list() == [2.0, 4.0]
+    rcp = [r.rcp for r in runs[:2]]
+    assert t["rcp"][0] == pytest.approx(np.mean(rcp))
+    assert t["rcp_stderr"][0] == pytest.approx(np.std(rcp, ddof=1) / np.sqrt(2))
+    # closed n = 2 rings pack like disks of their outer radius: hull fraction ~0.8-0.9
+    hull = t["rcp"][0] / shapes[0].area * np.pi * 1.15**2
+    assert 0.75 < hull < 0.95, hull
+    ax = sesp.plot.critical_fractions(t)
+    ax.figure.savefig(tmp_path / "critical.png")
+    with pytest.raises(sesp.errors.ParameterError, match="one SeSP"):
+        sesp.analysis.critical_fractions([sesp.pack(sesp.Shape.disk(0.5), 12, progress=False)])

@@ -213,3 +213,13 @@ def test_stiffness_spanning_six_decades_gives_the_same_jamming(stiffness):
     assert run.table["converged"].all()
     assert abs(run.rlp - ref.rlp) <= 2e-3, (run.rlp, ref.rlp)
     assert abs(run._z_at(run.rlp) - ref._z_at(ref.rlp)) < 0.3
+
+
+def test_too_few_particles_end_the_run_instead_of_raising():
+    """Six semicircles reach a box smaller than twice their widest pair before jamming:
+    the run stops there (box_limited), keeping its rows, instead of failing mid-run."""
+    run = sesp.pack(sesp.Shape.sesp(2, np.pi, thickness=0.2), 6, seed=0, progress=False)
+    assert run.box_limited
+    assert len(run.table) > 3 and run.table["converged"].all()
+    side = min(run.frames["last"].box)
+    assert side >= 4 * sesp.Shape.sesp(2, np.pi, thickness=0.2).bounding_radius * 0.999

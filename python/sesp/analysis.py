@@ -169,3 +169,96 @@ def density_map(soda, extent=None, pixels=400, radius=None) -> SodaMap:
     if mean == 0:
         raise ParameterError("soda has no points inside extent: nothing to map")
     return SodaMap(n / mean, extent, radius, "density", count=n)
+
+
+def rcm(run, excluded_area=None, samples: int = 1_000_000, seed: int = 0) -> pl.DataFrame:
+    """The Random Contact Model view of a packing run: contacts per particle z against
+    ρ·⟨A_ex⟩ at every increment (the model's line is z = ρ·⟨A_ex⟩).
+
+    ⟨A_ex⟩ = Σ_ab x_a x_b A_ex(a, b) over the run's species fractions x_a. Pass it as a
+    number or a :class:`~sesp.PairResult` (one shape), or leave it None to measure it
+    here by pairwise Monte Carlo (``samples`` per species pair, ``seed``).
+
+    Returns a Polars table: ``phi, number_density, excluded_area, rho_aex, z,
+    z_nonrattler, is_onset, is_rlp, is_rcp`` (the flags mark the run's transitions)."""
+    from .pairwise import pairwise
+
+    shapes = run.frames["start"].shapes
+    counts = np.asarray(run.parameters["counts"], dtype=float)
+    x = counts / counts.sum()
+    if excluded_area is None:
+        aex = 0.0
+        for a, sa in enumerate(shapes):
+            for b, sb in enumerate(shapes):
+                if x[a] == 0 or x[b] == 0 or b < a:
+                    continue
+                value = pairwise(sa, samples, seed=seed, other=sb, progress=False).excluded_area
+                aex += (1 if a == b else 2) * x[a] * x[b] * value
+    elif isinstance(excluded_area, PairResult):
+        aex = excluded_area.excluded_area
+    else:
+        aex = _convert.real("excluded_area", excluded_area)
+        if not aex > 0:
+            raise ParameterError(f"excluded_area = {aex!r} must be > 0")
+    t = run.table
+
+    def at(phi):
+        return (pl.col("phi") - phi).abs() < 1e-12 if math.isfinite(phi) else pl.lit(False)
+
+    return t.select(
+        "phi",
+        "number_density",
+        pl.lit(float(aex)).alias("excluded_area"),
+        (pl.col("number_density") * aex).alias("rho_aex"),
+        "z",
+        "z_nonrattler",
+        at(run.onset).alias("is_onset"),
+        at(run.rlp).alias("is_rlp"),
+        at(run.rcp).alias("is_rcp"),
+    )
+
+
+def critical_fractions(runs) -> pl.DataFrame:
+    """φ_RLP, the pressure onset and φ_RCP per shape from packing runs (replicas of one
+    shape are averaged): a Polars table ``n, psi, thickness, replicas, rlp, rlp_stderr,
+    rlp_replicas, onset, onset_stderr, rcp, rcp_stderr`` sorted by ψ then n. ``rlp`` is
+    the mean over the replicas where a rigid cluster spanned (``rlp_replicas`` of them;
+    NaN where none did). Runs must be of a single SeSP shape each."""
+    groups: dict[tuple, list] = {}
+    for run in runs:
+        shapes = run.frames["start"].shapes
+        if len(shapes) != 1 or shapes[0].to_dict()["kind"] != "sesp":
+            raise ParameterError("critical_fractions takes runs of one SeSP shape each")
+        d = shapes[0].to_dict()
+        groups.setdefault((d["n"], d["psi"], d["thickness"]), []).append(run)
+
+    def mean_err(values):
+        v = np.array([x for x in values if math.isfinite(x)])
+        if len(v) == 0:
+            return math.nan, math.nan, 0
+        err = v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else math.nan
+        return float(v.mean()), float(err), len(v)
+
+    rows = []
+    for (n, psi, t), rs in groups.items():
+        rlp = mean_err([r.rlp for r in rs])
+        onset = mean_err([r.onset for r in rs])
+        rcp = mean_err([r.rcp for r in rs])
+        rows.append(
+            {
+                "n": n,
+                "psi": psi,
+                "thickness": t,
+                "replicas": len(rs),
+                "rlp": rlp[0],
+                "rlp_stderr": rlp[1],
+                "rlp_replicas": rlp[2],
+                "onset": onset[0],
+                "onset_stderr": onset[1],
+                "rcp": rcp[0],
+                "rcp_stderr": rcp[1],
+            }
+        )
+    if not rows:
+        raise ParameterError("critical_fractions needs at least one packing run")
+    return pl.DataFrame(rows).sort("psi", "n")

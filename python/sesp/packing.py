@@ -102,6 +102,9 @@ class PackingRun:
         self.onset = raw["onset"]["phi"] if raw["onset"] is not None else math.nan
         self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
         self.interrupted = bool(raw["interrupted"])
+        #: the run ended because the box got smaller than twice the widest pair (too few
+        #: particles for the density reached); rcp is then NaN unless reached before
+        self.box_limited = bool(raw["box_limited"])
 
     def rigidity(self, label: str | None = None):
         """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`); by default

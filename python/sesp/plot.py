@@ -123,3 +123,84 @@ def configuration(conf, ax=None, **kwargs):
     """A configuration drawn as true outlines with periodic images (see
     :meth:`sesp.Configuration.plot`)."""
     return conf.plot(ax=ax, **kwargs)
+
+
+def rcm(tables, labels=None, ax=None, column: str = "z"):
+    """z against ρ·⟨A_ex⟩ from :func:`sesp.analysis.rcm` tables (one or a list), with the
+    Random Contact Model line z = ρ·⟨A_ex⟩; RLP hollow squares (the pressure onset
+    where no rigid cluster spanned), RCP filled circles."""
+    ax = _axes(ax)
+    if isinstance(tables, pl.DataFrame):
+        tables = [tables]
+    labels = labels or [None] * len(tables)
+    top = 0.0
+    for t, lab in zip(tables, labels, strict=True):
+        if column not in t.columns:
+            raise ParameterError(f"column = {column!r} must be one of 'z', 'z_nonrattler'")
+        xs, zs = t["rho_aex"].to_numpy(), t[column].to_numpy()
+        (line,) = ax.plot(xs, zs, ".-", lw=0.8, ms=3, label=lab)
+        c = line.get_color()
+        rlp = t.filter(pl.col("is_rlp")) if t["is_rlp"].any() else t.filter(pl.col("is_onset"))
+        ax.plot(rlp["rho_aex"], rlp[column], "s", mfc="none", mec=c, ms=8)
+        rcp = t.filter(pl.col("is_rcp"))
+        ax.plot(rcp["rho_aex"], rcp[column], "o", color=c, ms=7)
+        top = max(top, float(xs.max()))
+    ax.plot([0, top], [0, top], color="grey", lw=0.8, ls="--", label="RCM: z = ρ·A_ex")
+    ax.set_xlabel("ρ · A_ex")
+    ax.set_ylabel("z (contacts per particle)" if column == "z" else "z without rattlers")
+    ax.set_xlim(0, None)
+    ax.set_ylim(0, None)
+    ax.legend(fontsize=8)
+    return ax
+
+
+def critical_fractions(table: pl.DataFrame, fig=None, shapes: bool = True):
+    """φ_RLP (open squares; the pressure onset, open triangles, where no rigid cluster
+    spanned) and φ_RCP (filled circles) against n from
+    :func:`sesp.analysis.critical_fractions`, one colour per aperture (viridis: purple
+    ψ = 0 → light green ψ → 2π), with an inset row of the closed shapes of each n."""
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        fig = plt.figure(figsize=(6.0, 4.8), constrained_layout=True)
+    grid = fig.add_gridspec(2, 1, height_ratios=[5, 1]) if shapes else None
+    ax = fig.add_subplot(grid[0] if shapes else 111)
+    cmap = plt.get_cmap("viridis")
+    for psi in sorted(set(table["psi"].to_list())):
+        t = table.filter(pl.col("psi") == psi).sort("n")
+        c = cmap(0.9 * psi / (2 * math.pi))
+        n = t["n"].to_numpy()
+        lab = f"ψ = {psi / math.pi:.2g}π"
+        ax.errorbar(n, t["rcp"], yerr=t["rcp_stderr"].fill_nan(0), fmt="o-", color=c, label=lab)
+        rlp = t["rlp"].to_numpy()
+        ok = np.isfinite(rlp)
+        ax.errorbar(
+            n[ok],
+            rlp[ok],
+            yerr=t["rlp_stderr"].fill_nan(0).to_numpy()[ok],
+            fmt="s--",
+            mfc="none",
+            color=c,
+        )
+        onset = t["onset"].to_numpy()
+        ax.plot(n[~ok], onset[~ok], "^", mfc="none", color=c)
+    ax.set_xscale("log")
+    ticks = sorted(set(table["n"].to_list()))
+    ax.set_xticks(ticks, [f"{v:g}" for v in ticks])
+    ax.minorticks_off()
+    ax.set_xlabel("SeSP exponent n")
+    ax.set_ylabel("packing fraction")
+    ax.legend(fontsize=7, title="RLP □ (onset △), RCP ●", title_fontsize=7)
+    if shapes:
+        ns = sorted(set(table["n"].to_list()))
+        row = fig.add_subplot(grid[1])
+        t = float(table["thickness"][0])
+        for k, n in enumerate(ns):
+            s = Shape.sesp(n, 0.0, thickness=t, tolerance=1e-3)
+            s.plot(row, pose=(2.6 * k, 0.0, 0.0), facecolor="black", edgecolor="black", lw=0.3)
+            row.annotate(f"n = {n:g}", (2.6 * k, -1.5), ha="center", fontsize=7)
+        row.set_aspect("equal")
+        row.set_axis_off()
+        row.set_xlim(-1.4, 2.6 * (len(ns) - 1) + 1.4)
+        row.set_ylim(-1.9, 1.3)
+    return ax

@@ -818,6 +818,7 @@ fn pack<'py>(
     )?;
     d.set_item("last", frame_dict(py, &r.last)?)?;
     d.set_item("interrupted", r.interrupted)?;
+    d.set_item("box_limited", r.box_limited)?;
     d.set_item("failure", failure.map(|e| e.into_value(py)))?;
     Ok(d)
 }

@@ -111,6 +111,9 @@ pub struct Packing {
     pub last: Frame,
     /// Whether the monitor stopped the run.
     pub interrupted: bool,
+    /// Whether the run stopped because the box became smaller than twice the widest
+    /// pair of bodies (too few bodies for that density).
+    pub box_limited: bool,
 }
 
 /// Minimum contacts of a non-rattler: 3 for disks (2 translations + 1), 4 for bodies
@@ -267,6 +270,12 @@ pub fn pack(
         phi,
         network: first.network.clone(),
     };
+    let needed = 4.0
+        * shapes
+            .iter()
+            .map(|s| s.bounding_radius())
+            .fold(0.0, f64::max);
+    let mut box_limited = false;
     let mut rlp: Option<Frame> = None;
     let mut onset: Option<Frame> = None;
     let mut rcp: Option<Frame> = None;
@@ -281,7 +290,14 @@ pub fn pack(
     while phi < spec.phi_max {
         let target = (phi + step).min(spec.phi_max);
         let scale = (phi / target).sqrt();
-        sys.pbox = PeriodicBox::new(last.pbox.lx * scale, last.pbox.ly * scale)?;
+        let next = PeriodicBox::new(last.pbox.lx * scale, last.pbox.ly * scale)?;
+        if next.lx.min(next.ly) < needed {
+            // Too few bodies for this density: a body would meet its own image. The
+            // run ends here, keeping what it found (`box_limited`).
+            box_limited = true;
+            break;
+        }
+        sys.pbox = next;
         sys.poses = last
             .poses
             .iter()
@@ -330,5 +346,6 @@ pub fn pack(
         rcp,
         last,
         interrupted,
+        box_limited,
     })
 }
