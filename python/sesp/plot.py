@@ -154,17 +154,15 @@ def rcm(tables, labels=None, ax=None, column: str = "z"):
     return ax
 
 
-def critical_fractions(table: pl.DataFrame, fig=None, shapes: bool = True):
+def critical_fractions(table: pl.DataFrame, ax=None, shapes: bool = True):
     """φ_RLP (open squares; the pressure onset, open triangles, where no rigid cluster
     spanned) and φ_RCP (filled circles) against n from
     :func:`sesp.analysis.critical_fractions`, one colour per aperture (viridis: purple
-    ψ = 0 → light green ψ → 2π), with an inset row of the closed shapes of each n."""
+    ψ = 0 → light green ψ → 2π), with an inset row of the closed shapes of each n
+    along the bottom of the axes."""
     import matplotlib.pyplot as plt
 
-    if fig is None:
-        fig = plt.figure(figsize=(6.0, 4.8), constrained_layout=True)
-    grid = fig.add_gridspec(2, 1, height_ratios=[5, 1]) if shapes else None
-    ax = fig.add_subplot(grid[0] if shapes else 111)
+    ax = _axes(ax, size=(6.0, 4.8))
     cmap = plt.get_cmap("viridis")
     for psi in sorted(set(table["psi"].to_list())):
         t = table.filter(pl.col("psi") == psi).sort("n")
@@ -193,14 +191,15 @@ def critical_fractions(table: pl.DataFrame, fig=None, shapes: bool = True):
     ax.legend(fontsize=7, title="RLP □ (onset △), RCP ●", title_fontsize=7)
     if shapes:
         ns = sorted(set(table["n"].to_list()))
-        row = fig.add_subplot(grid[1])
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo - 0.3 * (hi - lo), hi)  # room for the shapes
+        row = ax.inset_axes([0.0, 0.0, 1.0, 0.2])
         t = float(table["thickness"][0])
         for k, n in enumerate(ns):
             s = Shape.sesp(n, 0.0, thickness=t, tolerance=1e-3)
             s.plot(row, pose=(2.6 * k, 0.0, 0.0), facecolor="black", edgecolor="black", lw=0.3)
-            row.annotate(f"n = {n:g}", (2.6 * k, -1.5), ha="center", fontsize=7)
         row.set_aspect("equal")
         row.set_axis_off()
-        row.set_xlim(-1.4, 2.6 * (len(ns) - 1) + 1.4)
-        row.set_ylim(-1.9, 1.3)
+        row.set_xlim(-1.4 - 2.6, 2.6 * len(ns) + 1.4)
+        row.set_ylim(-1.3, 1.3)
     return ax
