@@ -92,6 +92,29 @@ fn poses(
         .collect())
 }
 
+/// Reads an (N, 2) float64 array of points or vectors.
+fn points(
+    py: Python<'_>,
+    name: &'static str,
+    arr: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<[f64; 2]>> {
+    let shape = arr.shape();
+    if shape[1] != 2 {
+        return Err(param(
+            py,
+            name,
+            format!("array of shape {shape:?}"),
+            "an (N, 2) array",
+        ));
+    }
+    Ok(arr
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1]])
+        .collect())
+}
+
 fn pbox(py: Python<'_>, b: Option<(f64, f64)>) -> PyResult<Option<PeriodicBox>> {
     b.map(|(lx, ly)| PeriodicBox::new(lx, ly).map_err(|e| to_py(py, e)))
         .transpose()
@@ -145,20 +168,7 @@ impl PyShape {
         thickness: f64,
         closed: bool,
     ) -> PyResult<Self> {
-        if vertices.shape()[1] != 2 {
-            return Err(param(
-                py,
-                "vertices",
-                format!("array of shape {:?}", vertices.shape()),
-                "a (k, 2) array",
-            ));
-        }
-        let v: Vec<[f64; 2]> = vertices
-            .as_array()
-            .rows()
-            .into_iter()
-            .map(|r| [r[0], r[1]])
-            .collect();
+        let v = points(py, "vertices", &vertices)?;
         Ok(PyShape {
             inner: Arc::new(guarded(py, || Shape::polyline(&v, thickness, closed))?),
         })
@@ -651,12 +661,7 @@ fn network_rigidity<'py>(
     r#box: (f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
     let list = bar_list(py, &pairs, n_bodies)?;
-    let br: Vec<[f64; 2]> = branch
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| [r[0], r[1]])
-        .collect();
+    let br = points(py, "branch", &branch)?;
     if br.len() != list.len() {
         return Err(param(
             py,
@@ -834,12 +839,7 @@ fn wrapping(
     r#box: (f64, f64),
 ) -> PyResult<Vec<(bool, bool)>> {
     let b = bar_list(py, &bars, n_bodies)?;
-    let br: Vec<[f64; 2]> = branch
-        .as_array()
-        .rows()
-        .into_iter()
-        .map(|r| [r[0], r[1]])
-        .collect();
+    let br = points(py, "branch", &branch)?;
     let lab = labels.as_array().to_vec();
     let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
     let w = guarded(py, move || {

@@ -12,7 +12,7 @@
 //! rise (else the step halves), so the energy is monotone.
 
 use super::forces::{hertz, Forces, System};
-use crate::error::{Result, SespError};
+use crate::error::{positive, Result, SespError};
 use crate::geometry::Pose;
 
 /// Which relaxer.
@@ -169,32 +169,14 @@ fn generalised(f: &Forces, g: &[f64]) -> Vec<[f64; 3]> {
 
 /// Relaxes `sys` in place until rest or `max_steps`.
 pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
-    if !(spec.stiffness.is_finite() && spec.stiffness > 0.0) {
-        return Err(SespError::invalid(
-            "stiffness",
-            spec.stiffness,
-            "finite and > 0",
-        ));
-    }
-    if !(spec.tolerance.is_finite() && spec.tolerance > 0.0) {
-        return Err(SespError::invalid(
-            "tolerance",
-            spec.tolerance,
-            "finite and > 0",
-        ));
-    }
+    positive("stiffness", spec.stiffness)?;
+    positive("tolerance", spec.tolerance)?;
+    positive("max_move", spec.max_move)?;
     if !(spec.dt_factor.is_finite() && spec.dt_factor > 0.0 && spec.dt_factor <= 10.0) {
         return Err(SespError::invalid(
             "dt_factor",
             spec.dt_factor,
             "0 < dt_factor <= 10",
-        ));
-    }
-    if !(spec.max_move.is_finite() && spec.max_move > 0.0) {
-        return Err(SespError::invalid(
-            "max_move",
-            spec.max_move,
-            "finite and > 0",
         ));
     }
     wrap(sys);
