@@ -4,7 +4,9 @@ A Rust engine (``sesp._sesp``) behind a Python API. Start with :class:`Shape`, t
 :func:`overlaps`, :func:`distance` and :func:`contacts`; :func:`pairwise` for the
 excluded area and the allowed pair configurations; :func:`disperse` for random
 sequential addition, which returns a :class:`Configuration`; :mod:`sesp.analysis`
-(g(r), SODA tables and maps) and :mod:`sesp.plot` for the paper's figures.
+(g(r), SODA tables and maps) and :mod:`sesp.plot` for the paper's figures;
+:class:`Scene` and :func:`run` declare a simulation and compute only what it asks for,
+:func:`study` runs the paper's whole study.
 """
 
 from . import analysis, errors, plot, rigidity
@@ -15,7 +17,9 @@ from .errors import BoxTooSmallError, InternalError, Interrupted, ParameterError
 from .overlap import Contacts, contacts, distance, overlaps
 from .packing import PackingRun, pack
 from .pairwise import PairResult, pairwise
+from .scene import Scene, SceneResult, run
 from .shape import DEFAULT_TOLERANCE, Shape
+from .study import study
 
 __all__ = [
     "DEFAULT_TOLERANCE",
@@ -26,6 +30,8 @@ __all__ = [
     "Interrupted",
     "PackingRun",
     "PairResult",
+    "Scene",
+    "SceneResult",
     "ParameterError",
     "SespError",
     "Shape",
@@ -41,4 +47,6 @@ __all__ = [
     "plot",
     "rigidity",
     "pairwise",
+    "run",
+    "study",
 ]

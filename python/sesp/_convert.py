@@ -96,23 +96,26 @@ def box_sides(value: object) -> tuple[float, float]:
     return b
 
 
-def count(name: str, value: object) -> int:
-    """A positive integer; floats such as 1e6 are accepted when they are whole."""
+def count(name: str, value: object, minimum: int = 1) -> int:
+    """An integer >= ``minimum`` (1: positive); floats such as 1e6 are accepted when
+    they are whole."""
+    kind = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
     if isinstance(value, bool):
-        raise ParameterError(f"{name} = {value!r} must be a positive integer")
+        raise ParameterError(f"{name} = {value!r} must be {kind}")
     if isinstance(value, numbers.Integral):
         v = int(value)
     elif isinstance(value, numbers.Real) and math.isfinite(value) and float(value).is_integer():
         v = int(value)
     elif isinstance(value, str):
         try:
-            return count(name, float(value) if any(c in value for c in ".eE") else int(value))
+            v = float(value) if any(c in value for c in ".eE") else int(value)
         except ValueError:
-            raise ParameterError(f"{name} = {value!r} must be a positive integer") from None
+            raise ParameterError(f"{name} = {value!r} must be {kind}") from None
+        return count(name, v, minimum)
     else:
-        raise ParameterError(f"{name} = {value!r} must be a positive integer")
-    if v <= 0 or v >= 2**63:
-        raise ParameterError(f"{name} = {value!r} must be a positive integer below 2**63")
+        raise ParameterError(f"{name} = {value!r} must be {kind}")
+    if v < minimum or v >= 2**63:
+        raise ParameterError(f"{name} = {value!r} must be {kind} below 2**63")
     return v
 
 

@@ -128,6 +128,8 @@ def pack(
     phi_max: float,
     search_tolerance: float,
     dt_factor: float,
+    stall_window: int,
+    rigidity: bool = True,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity(

@@ -90,7 +90,8 @@ def soda(data, r_max: float | None = None) -> pl.DataFrame:
     ``data``: a Configuration, a list of them (a ``frame`` column is added), or a
     PairResult (its allowed placements within r_max; needs keep="allowed" or "all").
     ``r_max`` defaults to 1.5 times the contact range (three times the largest bounding
-    radius): the touching neighbours and the next ones out.
+    radius): the touching neighbours and the next ones out; at most half the shortest
+    box side.
     """
     if isinstance(data, PairResult):
         if data.table is None:
@@ -100,7 +101,10 @@ def soda(data, r_max: float | None = None) -> pl.DataFrame:
         return t.filter(pl.col("x") ** 2 + pl.col("y") ** 2 < rm * rm).select("x", "y", "dtheta")
     frames = _frames(data)
     if r_max is None:
-        r_max = 3 * max(s.bounding_radius for c in frames for s in c.shapes)
+        r_max = min(
+            3 * max(s.bounding_radius for c in frames for s in c.shapes),
+            0.5 * min(min(c.box) for c in frames),
+        )
     r_max = _convert.real("r_max", r_max)
     parts = []
     for k, c in enumerate(frames):

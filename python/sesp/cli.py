@@ -5,6 +5,8 @@ figure of the shapes with a table of their properties, then takes semicircles th
 the pipeline: pairwise SODA plot and maps, a dispersion and its g(r).
 ``sesp pair`` (pairwise Monte Carlo), ``sesp disperse`` (random sequential addition) and
 ``sesp pack`` (compression to jamming) run one method each and write Parquet.
+``sesp run scene.toml`` runs a declared scene (:mod:`sesp.scene`); ``sesp study`` the
+paper's whole study over a grid of shapes (:mod:`sesp.study`).
 """
 
 from __future__ import annotations
@@ -324,7 +326,56 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--out", default=None, help="Parquet file for the table + frames")
     k.add_argument("--quiet", action="store_true", help="no progress bar")
     k.set_defaults(func=_pack)
+
+    u = sub.add_parser(
+        "run",
+        help="run a scene (TOML): only the stages its observables need",
+        description="Run the scene described in a TOML file (see sesp.Scene); prints its "
+        "observables and the seconds each stage took; --out writes its tables as Parquet.",
+    )
+    u.add_argument("scene", help="scene TOML file")
+    u.add_argument("--out", default=None, help="folder for the scene's Parquet tables")
+    u.add_argument("--quiet", action="store_true", help="no progress bars")
+    u.set_defaults(func=_run)
+
+    st = sub.add_parser(
+        "study",
+        help="the paper's study over a grid of shapes: tables, figures, index page",
+        description="Pairwise MC, a dispersion and packing runs per shape of the grid; "
+        "writes Parquet tables, the figures and index.md / index.html into --out.",
+    )
+    st.add_argument("--quick", action="store_true", help="reduced grid (minutes on 2 cores)")
+    st.add_argument("--out", default="study-out", help="output folder (default: study-out)")
+    st.add_argument("--replicas", type=int, default=None, help="packing replicas per shape")
+    st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.set_defaults(func=_study)
     return p
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .scene import Scene, run
+
+    res = run(Scene.from_toml(Path(args.scene)), progress=None if not args.quiet else False)
+    print(res.summary())
+    if args.out:
+        for p in res.write(args.out):
+            print(f"wrote {p}")
+    return 0
+
+
+def _study(args: argparse.Namespace) -> int:
+    from .study import study
+
+    grid = {} if args.replicas is None else {"replicas": args.replicas}
+    r = study(args.out, quick=args.quick, grid=grid, seed=args.seed, progress=not args.quiet)
+    for f in r["findings"]:
+        print(f"- {f['claim']}: {f['verdict']}")
+    print(
+        f"wrote {Path(args.out) / 'index.md'} and index.html, {len(r['tables'])} tables, "
+        f"{len(r['figures'])} figures in {r['meta']['seconds']:.0f} s"
+    )
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -45,9 +45,10 @@ class PackingRun:
     Attributes:
         table: one row per accepted increment: ``phi, number_density, z, z_nonrattler,
             rattler_fraction, pressure, energy, max_overlap, steps, seconds, converged,
-            jammed, rigid_fraction, spans, floppy_modes`` (``max_overlap`` in units of
-            the thinnest thickness; ``rigid_fraction`` the largest rigid cluster's share
-            of all bodies).
+            jammed, stalled, rigid_fraction, spans, floppy_modes`` (``max_overlap`` in
+            units of the thinnest thickness; ``stalled``: the relaxation stopped at a
+            kinked energy minimum, see ``stall_window``; ``rigid_fraction`` the largest
+            rigid cluster's share of all bodies).
         rlp, rcp: packing fractions (NaN where not reached).
         onset: the first φ jammed by pressure, bisected like RLP (NaN where none).
             Frictionless non-spherical particles jam hypostatically (z < 6): the
@@ -67,6 +68,7 @@ class PackingRun:
             pl.col("steps").cast(pl.Int64),
             pl.col("converged").cast(pl.Boolean),
             pl.col("jammed").cast(pl.Boolean),
+            pl.col("stalled").cast(pl.Boolean),
             pl.col("spans").cast(pl.Boolean),
             pl.col("floppy_modes").cast(pl.Int64),
         )
@@ -176,6 +178,8 @@ def pack(
     phi_max: float = 0.95,
     search_tolerance: float = 1e-3,
     dt_factor: float = 1.0,
+    stall_window: int = 2000,
+    rigidity: bool = True,
     progress=None,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
@@ -202,6 +206,15 @@ def pack(
             exact curves, so it trades speed only; φ uses the given shapes' areas.
         dt_factor: FIRE's time-step cap in units of the stiffest contact's 1/√K (1.0 is
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
+        stall_window: a relaxation stops as *stalled* (counted as at rest, row column
+            ``stalled``) when over this many steps its worst residual has not halved and
+            its energy changed by less than 1e-5 of itself; 0 never. Flat faces (n = 1)
+            and cusps (n < 1) make the energy kinked at its minimum: the deepest point of
+            a face contact jumps between the face's ends as the pair turns, so torques
+            never balance to ``tolerance`` (docs/hard_cases.md).
+        rigidity: run the pebble game on every relaxed state and locate RLP (False:
+            ``rlp`` is NaN and ``rigid_fraction`` NaN; only the pressure onset and RCP
+            are located, and the game's cost is saved).
         progress: None (a bar for runs of 200+ particles), True/False, or a callable.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
@@ -241,6 +254,9 @@ def pack(
     if relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
+    stall = _convert.count("stall_window", stall_window, minimum=0)
+    if not isinstance(rigidity, bool):
+        raise ParameterError(f"rigidity = {rigidity!r} must be True or False")
     area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
     side = math.sqrt(area / phi_start)
     start = disperse(
@@ -267,6 +283,8 @@ def pack(
         "phi_max": phi_max,
         "search_tolerance": search_tolerance,
         "dt_factor": dt_factor,
+        "stall_window": stall,
+        "rigidity": rigidity,
         "sesp_version": _sesp.__version__,
     }
     t0 = time.perf_counter()
@@ -289,6 +307,8 @@ def pack(
             float(phi_max),
             float(search_tolerance),
             float(dt_factor),
+            stall,
+            rigidity,
             cb,
         )
     parameters["seconds"] = time.perf_counter() - t0

@@ -727,7 +727,7 @@ fn frame_dict<'py>(
 /// onset / rlp / rcp / last frames, `interrupted`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, progress=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -748,6 +748,8 @@ fn pack<'py>(
     phi_max: f64,
     search_tolerance: f64,
     dt_factor: f64,
+    stall_window: u64,
+    rigidity: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
@@ -775,6 +777,7 @@ fn pack<'py>(
             rest_depth,
             rest_pressure: 0.0,
             dt_factor,
+            stall_window,
             relaxer,
         },
         phi_step,
@@ -783,6 +786,7 @@ fn pack<'py>(
         rcp_overlap,
         phi_max,
         search_tolerance,
+        rigidity,
     };
     let (result, failure) = watched_keep(py, progress, move |m| {
         sesp_core::dynamics::pack(&owned, &species, p, bx, &spec, m)
@@ -805,6 +809,7 @@ fn pack<'py>(
     rows.set_item("seconds", col(&|r| r.seconds))?;
     rows.set_item("converged", col(&|r| r.converged as u8 as f64))?;
     rows.set_item("jammed", col(&|r| r.jammed as u8 as f64))?;
+    rows.set_item("stalled", col(&|r| r.stalled as u8 as f64))?;
     rows.set_item("rigid_fraction", col(&|r| r.rigid_fraction))?;
     rows.set_item("spans", col(&|r| r.spans as u8 as f64))?;
     rows.set_item("floppy_modes", col(&|r| r.floppy_modes as f64))?;

@@ -46,6 +46,10 @@ pub struct PackSpec {
     /// resampled to this for the run. Contacts are placed on the exact curves, so this
     /// sets speed, not forces (the packing fraction uses the given shapes' areas).
     pub search_tolerance: f64,
+    /// Whether to run the pebble game on every relaxed state and locate RLP (false:
+    /// rows carry no rigidity, `rlp` stays None; the game is the costliest
+    /// observable of a row after the relaxation).
+    pub rigidity: bool,
 }
 
 /// One increment's observables.
@@ -69,11 +73,13 @@ pub struct Row {
     pub max_overlap: f64,
     /// Relaxation steps.
     pub steps: u64,
-    /// Whether the relaxation met the rest criterion.
+    /// Whether the relaxation met the rest criterion (or stalled).
     pub converged: bool,
+    /// Whether it stopped stalled at a kinked minimum ([`RelaxSpec::stall_window`]).
+    pub stalled: bool,
     /// Wall time of the increment.
     pub seconds: f64,
-    /// Bodies in the largest rigid cluster / all bodies.
+    /// Bodies in the largest rigid cluster / all bodies (NaN when rigidity is off).
     pub rigid_fraction: f64,
     /// Whether the largest rigid cluster wraps the box.
     pub spans: bool,
@@ -159,7 +165,7 @@ fn row(
     let pairs: Vec<(u32, u32, [f64; 2])> =
         out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
     // the game only where a rigid cluster can exist: some body outside the rattlers
-    let rig = if kept > 0 {
+    let rig = if kept > 0 && spec.rigidity {
         Some(crate::rigidity::analyse(
             sys.species.len(),
             &pairs,
@@ -184,8 +190,13 @@ fn row(
         max_overlap: out.forces.max_depth / thin,
         steps: out.steps,
         converged: out.converged,
+        stalled: out.stalled,
         seconds,
-        rigid_fraction: rig.as_ref().map_or(0.0, |r| r.largest_fraction()),
+        rigid_fraction: match &rig {
+            Some(r) => r.largest_fraction(),
+            None if spec.rigidity => 0.0,
+            None => f64::NAN,
+        },
         spans: rig.as_ref().is_some_and(|r| r.spans()),
         floppy_modes: rig.as_ref().map_or(0, |r| r.game.floppy_modes),
         jammed: out.contacts > 0

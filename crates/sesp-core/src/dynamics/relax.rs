@@ -50,6 +50,13 @@ pub struct RelaxSpec {
     /// arcs (rotation coupling included). Larger is faster and leans on FIRE's
     /// restarts; the measured cost and effect are in docs/accuracy_packing.md.
     pub dt_factor: f64,
+    /// A relaxation is *stalled*, and stops, when over this many steps its worst
+    /// residual (force, torque / R, over the mean force) has not halved and its energy
+    /// has changed by less than 1e-5 of itself (0: never). Flat faces pressed together
+    /// (n = 1) and cusps (n < 1) make the energy kinked at its minimum: the deepest point
+    /// of a face contact jumps from one end of the face to the other as the pair turns,
+    /// so no state balances torques to `tolerance`, and FIRE creeps on for ever.
+    pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
 }
@@ -59,8 +66,11 @@ pub struct RelaxSpec {
 pub struct RelaxOutcome {
     /// Steps taken (force evaluations for FIRE; accepted steps for overdamped).
     pub steps: u64,
-    /// Whether the rest criterion was met.
+    /// Whether the rest criterion was met, or the relaxation stalled (`stalled`).
     pub converged: bool,
+    /// Whether it stopped because it stalled at a kinked minimum (see
+    /// [`RelaxSpec::stall_window`]) rather than by the force criterion.
+    pub stalled: bool,
     /// Forces at the final state.
     pub forces: Forces,
     /// Number of contact points at the final state.
@@ -106,6 +116,59 @@ fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize, area: f64) 
         .zip(&f.torque)
         .zip(r)
         .all(|((fv, t), rr)| fv[0].hypot(fv[1]) <= lim && t.abs() / rr <= lim)
+}
+
+/// Worst residual over the mean contact force: max over bodies of |F| and |τ| / R.
+fn residual(f: &Forces, r: &[f64]) -> f64 {
+    let worst = f
+        .force
+        .iter()
+        .zip(&f.torque)
+        .zip(r)
+        .map(|((fv, t), rr)| fv[0].hypot(fv[1]).max(t.abs() / rr))
+        .fold(0.0, f64::max);
+    worst / f.mean_force.max(f64::MIN_POSITIVE)
+}
+
+/// Watches a relaxation for a stall: no halving of the residual and no relative
+/// energy change of 1e-5 over `window` steps.
+struct Stall {
+    window: u64,
+    since: u64,
+    energy: f64,
+    best: f64,
+    at_start: f64,
+}
+
+impl Stall {
+    fn new(window: u64) -> Self {
+        Stall {
+            window,
+            since: 0,
+            energy: f64::NAN,
+            best: f64::INFINITY,
+            at_start: f64::INFINITY,
+        }
+    }
+
+    /// Records step `steps` with forces `f`; true once stalled.
+    fn update(&mut self, steps: u64, f: &Forces, r: &[f64]) -> bool {
+        if self.window == 0 {
+            return false;
+        }
+        self.best = self.best.min(residual(f, r));
+        if self.energy.is_nan() {
+            (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
+            return false;
+        }
+        if steps - self.since < self.window {
+            return false;
+        }
+        let flat = (f.energy - self.energy).abs() <= 1e-5 * self.energy;
+        let stuck = self.best > 0.5 * self.at_start;
+        (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
+        flat && stuck
+    }
 }
 
 type Net = Vec<super::forces::PairContact>;
@@ -185,12 +248,18 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
     let k = spec.stiffness;
     let (mut f, mut nc, mut net) = evaluate(sys, k)?;
     let mut steps = 0u64;
+    let mut stall = Stall::new(spec.stall_window);
+    let mut stalled = false;
     match spec.relaxer {
         Relaxer::Overdamped => {
             // dt in units where a unit force moves a body by dt; start where the
             // largest force moves a point by max_move, then adapt.
             let mut dt = f64::INFINITY;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+                if stall.update(steps, &f, &r) {
+                    stalled = true;
+                    break;
+                }
                 let v = generalised(&f, &g);
                 let speed = point_speed(&v, &g, &r);
                 let mut step = dt.min(spec.max_move / speed.max(1e-300));
@@ -212,6 +281,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                         return Ok(RelaxOutcome {
                             steps,
                             converged: true,
+                            stalled: false,
                             forces: f,
                             contacts: nc,
                             per_body: per_body(&net, sys.poses.len()),
@@ -238,6 +308,10 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
             let mut alpha = alpha0;
             let mut positive = 0u32;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+                if stall.update(steps, &f, &r) {
+                    stalled = true;
+                    break;
+                }
                 let fg = generalised(&f, &g);
                 let p: f64 = v
                     .iter()
@@ -294,10 +368,11 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
             }
         }
     }
-    let converged = at_rest(&f, &r, spec, nc, area);
+    let converged = stalled || at_rest(&f, &r, spec, nc, area);
     Ok(RelaxOutcome {
         steps,
         converged,
+        stalled,
         forces: f,
         contacts: nc,
         per_body: per_body(&net, sys.poses.len()),
@@ -319,8 +394,45 @@ mod tests {
             rest_depth: 1e-9,
             rest_pressure: 0.0,
             dt_factor: 1.0,
+            stall_window: 0,
             relaxer,
         }
+    }
+
+    fn forces(energy: f64, residual: f64) -> Forces {
+        Forces {
+            force: vec![[residual, 0.0]],
+            torque: vec![0.0],
+            energy,
+            virial: 0.0,
+            virial_abs: 0.0,
+            mean_force: 1.0,
+            max_depth: 0.1,
+        }
+    }
+
+    #[test]
+    fn stall_needs_flat_energy_and_a_stuck_residual() {
+        let r = [1.0];
+        // flat energy, residual stuck at 2: stalled at the end of the second window
+        let mut s = Stall::new(100);
+        let hits: Vec<u64> = (0..=300)
+            .filter(|&k| s.update(k, &forces(1.0 + 1e-8 * k as f64, 2.0), &r))
+            .collect();
+        assert_eq!(hits, vec![100, 200, 300]);
+        // energy still falling by 1e-3 per window: never stalled
+        let mut s = Stall::new(100);
+        assert!(!(0..=1000).any(|k| s.update(k, &forces(1.0 - 1e-5 * k as f64, 2.0), &r)));
+        // flat energy but the residual halves every window: never stalled
+        let mut s = Stall::new(100);
+        assert!(!(0..=1000).any(|k| s.update(
+            k,
+            &forces(1.0, 2.0 * 0.25f64.powf(k as f64 / 100.0)),
+            &r
+        )));
+        // window 0: off
+        let mut s = Stall::new(0);
+        assert!(!(0..=1000).any(|k| s.update(k, &forces(1.0, 2.0), &r)));
     }
 
     #[test]

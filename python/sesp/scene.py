@@ -1,0 +1,660 @@
+"""Scenes: one declarative description of a simulation, and the pipeline it calls for.
+
+A :class:`Scene` names the particles (shapes and counts), the protocol (``"pairwise"``,
+``"dispersion"`` or ``"packing"``), the physics (stiffness, relaxer, friction, rotation),
+the observables wanted and the accuracy knobs. :func:`run` composes only the stages
+those observables need: no pairwise table when only the excluded area is asked for, no
+pebble game unless RLP or rigidity is, no g(r) or SODA unless asked, no frames kept
+unless asked. Every :class:`SceneResult` records which stages ran and what each cost.
+
+Scenes round-trip through TOML (:meth:`Scene.to_toml`, :meth:`Scene.from_toml`), and
+``sesp run scene.toml`` runs one from the shell.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import polars as pl
+
+from . import _sesp
+from .errors import ParameterError
+from .shape import Shape
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PROTOCOLS = ("pairwise", "dispersion", "packing")
+
+#: observables each protocol can produce
+OBSERVABLES = {
+    "pairwise": ("excluded_area", "soda", "gofr"),
+    "dispersion": ("packing_fraction", "soda", "gofr", "frames"),
+    "packing": (
+        "packing_fraction",
+        "rlp",
+        "rcp",
+        "onset",
+        "coordination",
+        "pressure",
+        "rigidity",
+        "contacts",
+        "soda",
+        "gofr",
+        "frames",
+    ),
+}
+
+#: why an observable is not available in another protocol
+_WHY = {
+    "excluded_area": "the excluded area comes from pairwise Monte Carlo (protocol 'pairwise')",
+    "rlp": "RLP is located by compressing a packing (protocol 'packing')",
+    "rcp": "RCP is located by compressing a packing (protocol 'packing')",
+    "onset": "the jamming onset is located by compressing a packing (protocol 'packing')",
+    "coordination": "coordination needs a contact network: only packings have one",
+    "pressure": "pressure needs contact forces: only packings have them",
+    "rigidity": "rigidity needs a contact network: only packings have one",
+    "contacts": "contacts are recorded for packings; dispersions do not overlap",
+    "frames": "pairwise Monte Carlo has no configurations (use 'soda' for its placements)",
+    "packing_fraction": "pairwise Monte Carlo places two particles, not a packing",
+}
+
+#: accuracy presets (issue #9 measures their error and cost: docs/accuracy*.md)
+PRESETS = {
+    "fast": {
+        "samples": 100_000,
+        "max_failures": 10_000,
+        "phi_step": 0.04,
+        "precision": 4e-3,
+        "tolerance": 1e-3,
+        "search_tolerance": 1e-2,
+        "dt_factor": 1.0,
+    },
+    "default": {
+        "samples": 1_000_000,
+        "max_failures": 100_000,
+        "phi_step": 0.02,
+        "precision": 1e-3,
+        "tolerance": 1e-4,
+        "search_tolerance": 1e-3,
+        "dt_factor": 1.0,
+    },
+    "publication": {
+        "samples": 10_000_000,
+        "max_failures": 1_000_000,
+        "phi_step": 0.01,
+        "precision": 2.5e-4,
+        "tolerance": 1e-5,
+        "search_tolerance": 1e-4,
+        "dt_factor": 0.5,
+    },
+}
+
+#: every accuracy knob a scene may set, and where it acts
+ACCURACY_KNOBS = (
+    "samples",
+    "sampler",
+    "max_failures",
+    "phi_start",
+    "phi_step",
+    "precision",
+    "tolerance",
+    "max_steps",
+    "rcp_overlap",
+    "onset_pressure",
+    "phi_max",
+    "search_tolerance",
+    "dt_factor",
+    "stall_window",
+    "gofr_bins",
+    "gofr_r_max",
+)
+
+
+@dataclass
+class Scene:
+    """One simulation, declared.
+
+    Attributes:
+        protocol: ``"pairwise"``, ``"dispersion"`` or ``"packing"``.
+        shapes: the particle shapes, as :class:`Shape` objects (TOML: their
+            :meth:`Shape.to_dict` tables).
+        counts: particles per shape (dispersion / packing; a dispersion with no counts
+            places as many as fit).
+        observables: what to measure; see :data:`OBSERVABLES` for each protocol.
+        box: side of the square box of a dispersion (None: from the counts at
+            ``target_fraction`` or 0.1).
+        target_fraction: a dispersion stops at this packing fraction (None: saturation).
+        stiffness: Hertz k of a packing's contacts.
+        relaxer: ``"fire"`` or ``"overdamped"`` (the damping of the packing dynamics).
+        friction: Coulomb μ; only 0 is implemented (sesp packs frictionless).
+        rotation: whether bodies turn; False is allowed only for disks, whose contacts
+            exert no torque (the dynamics skips it for them anyway).
+        preset: accuracy preset, ``"fast"``, ``"default"`` or ``"publication"``.
+        accuracy: knob overrides on top of the preset (see :data:`ACCURACY_KNOBS`).
+        seed, replicas: replica k runs with seed ``seed + k``.
+        name: a label for tables and figures.
+    """
+
+    protocol: str
+    shapes: list = field(default_factory=list)
+    counts: list | None = None
+    observables: list = field(default_factory=list)
+    box: float | None = None
+    target_fraction: float | None = None
+    stiffness: float = 1.0
+    relaxer: str = "fire"
+    friction: float = 0.0
+    rotation: bool = True
+    preset: str = "default"
+    accuracy: dict = field(default_factory=dict)
+    seed: int = 0
+    replicas: int = 1
+    name: str = "scene"
+
+    def __post_init__(self):
+        if isinstance(self.shapes, Shape):
+            self.shapes = [self.shapes]
+        self.shapes = [s if isinstance(s, Shape) else Shape.from_dict(s) for s in self.shapes]
+        if isinstance(self.counts, int):
+            self.counts = [self.counts]
+        if isinstance(self.observables, str):
+            self.observables = [self.observables]
+        self.observables = list(self.observables)
+        self.accuracy = dict(self.accuracy)
+
+    # -- validation -------------------------------------------------------------
+
+    def problems(self) -> list[str]:
+        """Every inconsistency of the scene, each a sentence naming the field."""
+        out: list[str] = []
+        if self.protocol not in PROTOCOLS:
+            return [f"protocol = {self.protocol!r} must be one of {PROTOCOLS}"]
+        if not self.shapes:
+            out.append("shapes is empty: a scene needs at least one shape")
+        allowed = OBSERVABLES[self.protocol]
+        if not self.observables:
+            out.append(f"observables is empty: ask for some of {allowed}")
+        for o in self.observables:
+            if o in allowed:
+                continue
+            if any(o in v for v in OBSERVABLES.values()):
+                why = _WHY.get(o, f"a {self.protocol} scene does not produce it")
+                out.append(
+                    f"observables: {o!r} is not available with protocol = {self.protocol!r}: {why}"
+                )
+            else:
+                known = sorted({x for v in OBSERVABLES.values() for x in v})
+                out.append(f"observables: {o!r} is not an observable; known: {known}")
+        if self.preset not in PRESETS:
+            out.append(f"preset = {self.preset!r} must be one of {tuple(PRESETS)}")
+        for k in self.accuracy:
+            if k not in ACCURACY_KNOBS:
+                out.append(f"accuracy.{k} is not an accuracy knob; known: {ACCURACY_KNOBS}")
+        if not (isinstance(self.friction, int | float) and self.friction >= 0):
+            out.append(f"friction = {self.friction!r} must be a number >= 0")
+        elif self.friction > 0:
+            disks = all(s.params["kind"] == "disk" for s in self.shapes)
+            extra = (
+                "; for disks it would also need the (2, 3) pebble game with two bars "
+                "per frictional contact"
+                if disks
+                else ""
+            )
+            out.append(
+                f"friction = {self.friction!r}: tangential contact forces are not "
+                f"implemented (sesp packs frictionless); set friction = 0{extra}"
+            )
+        if self.protocol != "packing" and self.friction > 0:
+            out.append(f"friction = {self.friction!r} has no effect in a {self.protocol} scene")
+        if not self.rotation and any(s.params["kind"] != "disk" for s in self.shapes):
+            out.append(
+                "rotation = false: only disks may skip rotation (their contacts exert no "
+                "torque); a packing of non-round particles with frozen orientations is "
+                "not this model"
+            )
+        if not (
+            isinstance(self.stiffness, int | float)
+            and math.isfinite(self.stiffness)
+            and self.stiffness > 0
+        ):
+            out.append(f"stiffness = {self.stiffness!r} must be finite and > 0")
+        if self.relaxer not in ("fire", "overdamped"):
+            out.append(f"relaxer = {self.relaxer!r} must be 'fire' or 'overdamped'")
+        if not (isinstance(self.replicas, int) and self.replicas >= 1):
+            out.append(f"replicas = {self.replicas!r} must be an integer >= 1")
+        if not (isinstance(self.seed, int) and 0 <= self.seed < 2**63):
+            out.append(f"seed = {self.seed!r} must be an integer in [0, 2**63)")
+        if self.protocol == "pairwise":
+            if len(self.shapes) > 2:
+                out.append(
+                    f"shapes: pairwise Monte Carlo takes one or two shapes, not {len(self.shapes)}"
+                )
+            if self.counts is not None:
+                out.append("counts: a pairwise scene places one pair; leave counts unset")
+            return out
+        if self.counts is not None:
+            if len(self.counts) != len(self.shapes) or any(
+                not isinstance(c, int) or c < 0 for c in self.counts
+            ):
+                out.append(
+                    f"counts = {self.counts!r} must be {len(self.shapes)} "
+                    "non-negative integers, one per shape"
+                )
+                return out
+        if self.protocol == "packing":
+            if self.counts is None or sum(self.counts) < 2:
+                out.append("counts: a packing needs counts with at least 2 particles")
+                return out
+            if self.box is not None or self.target_fraction is not None:
+                out.append(
+                    "box / target_fraction: a packing's box follows from counts and "
+                    "accuracy.phi_start; leave them unset"
+                )
+            area = sum(c * s.area for c, s in zip(self.counts, self.shapes, strict=True))
+            reach = max(s.bounding_radius for s in self.shapes)
+            phi = self.knob("phi_start")
+            side = math.sqrt(area / phi)
+            if side < 4 * reach:
+                need = math.ceil(len(self.counts) and sum(self.counts) * (4 * reach / side) ** 2)
+                out.append(
+                    f"counts = {self.counts}: the box at φ = {phi:g} is {side:.3g} wide, less "
+                    f"than 4 bounding radii ({4 * reach:.3g}); a body would meet its own "
+                    f"image. Use at least {need} particles"
+                )
+        if self.protocol == "dispersion":
+            reach = 2 * max(s.bounding_radius for s in self.shapes)
+            if self.box is not None:
+                if not (isinstance(self.box, int | float) and self.box >= 2 * reach):
+                    out.append(
+                        f"box = {self.box!r} must be >= {2 * reach:.4g} (twice the sum "
+                        "of the two largest bounding radii)"
+                    )
+                elif self.counts is not None:
+                    area = sum(c * s.area for c, s in zip(self.counts, self.shapes, strict=True))
+                    if area >= self.box**2:
+                        out.append(
+                            f"box = {self.box!r} is too small for counts = "
+                            f"{self.counts}: their area {area:.4g} exceeds the box's "
+                            f"{self.box**2:.4g}"
+                        )
+            elif self.counts is None:
+                out.append("box: a dispersion needs a box side, or counts to size it")
+            if self.target_fraction is not None and not 0 < self.target_fraction < 1:
+                out.append(f"target_fraction = {self.target_fraction!r} must be in (0, 1)")
+        return out
+
+    def validate(self) -> Scene:
+        """Raises :class:`ParameterError` listing every problem; returns the scene."""
+        p = self.problems()
+        if p:
+            raise ParameterError("scene " + repr(self.name) + ":\n  - " + "\n  - ".join(p))
+        return self
+
+    def knob(self, name: str):
+        """The value of accuracy knob ``name``: the override, else the preset's, else
+        the function default."""
+        if name in self.accuracy:
+            return self.accuracy[name]
+        preset = PRESETS.get(self.preset, PRESETS["default"])
+        if name in preset:
+            return preset[name]
+        return _KNOB_DEFAULTS[name]
+
+    # -- TOML -----------------------------------------------------------------
+
+    def to_dict(self) -> dict:
+        """A TOML- and JSON-ready dict (None fields left out)."""
+        d = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name == "shapes":
+                v = [s.to_dict() for s in v]
+            if v is None:
+                continue
+            d[f.name] = v
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Scene:
+        """The scene :meth:`to_dict` wrote; unknown keys are an error."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(d) - names)
+        if bad:
+            raise ParameterError(f"scene keys {bad} are unknown; known: {sorted(names)}")
+        if "protocol" not in d:
+            raise ParameterError(
+                "scene: protocol is required ('pairwise', 'dispersion' or 'packing')"
+            )
+        return cls(**d)
+
+    def to_toml(self, path: str | Path | None = None) -> str:
+        """The scene as TOML text, also written to ``path`` when given."""
+        import tomli_w
+
+        text = tomli_w.dumps(self.to_dict())
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    @classmethod
+    def from_toml(cls, source: str | Path) -> Scene:
+        """A scene from a TOML file path or TOML text."""
+        if isinstance(source, Path) or (
+            isinstance(source, str) and "\n" not in source and Path(source).exists()
+        ):
+            text = Path(source).read_text()
+        else:
+            text = str(source)
+        try:
+            d = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise ParameterError(f"scene TOML does not parse: {e}") from None
+        return cls.from_dict(d)
+
+    def stages(self) -> list[str]:
+        """The stages :func:`run` will run, in order: what the observables call for."""
+        obs = set(self.observables)
+        if self.protocol == "pairwise":
+            st = ["pairwise"]
+        elif self.protocol == "dispersion":
+            st = ["rsa"]
+        else:
+            st = ["pack"]
+            if "rigidity" in obs:
+                st.append("rigidity")
+        if "gofr" in obs:
+            st.append("gofr")
+        if "soda" in obs:
+            st.append("soda")
+        return st
+
+    def wants_pebble_game(self) -> bool:
+        """The pebble game runs only where RLP is located or rigidity is asked for."""
+        return self.protocol == "packing" and bool({"rlp", "rigidity"} & set(self.observables))
+
+
+_KNOB_DEFAULTS = {
+    "sampler": "random",
+    "phi_start": 0.1,
+    "max_steps": 200_000,
+    "rcp_overlap": 0.05,
+    "onset_pressure": 1e-7,
+    "phi_max": 0.95,
+    "stall_window": 2000,
+    "gofr_bins": None,
+    "gofr_r_max": None,
+}
+
+
+class SceneResult:
+    """What :func:`run` computed.
+
+    Attributes:
+        scene: the scene.
+        values: one dict per replica of the scalar observables (A_ex, φ, RLP, RCP, ...).
+        tables: Polars tables by name (``"values"``, ``"gofr"``, ``"soda"``,
+            ``"packing"``, ``"contacts"``; only those computed).
+        frames: per replica, Configurations by label (only with ``"frames"``).
+        runs: the underlying results per replica (PairResult, Configuration,
+            PackingRun).
+        stages: (stage, replica, seconds) of every stage that ran.
+    """
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        self.values: list[dict] = []
+        self.tables: dict[str, pl.DataFrame] = {}
+        self.frames: list[dict] = []
+        self.runs: list = []
+        self.stages: list[tuple[str, int, float]] = []
+        self._parts: dict[str, list[pl.DataFrame]] = {}
+
+    @property
+    def computed(self) -> list[str]:
+        """Names of the stages that ran (each once)."""
+        seen: list[str] = []
+        for s, _, _ in self.stages:
+            if s not in seen:
+                seen.append(s)
+        return seen
+
+    def seconds(self) -> dict[str, float]:
+        """Seconds per stage, summed over replicas."""
+        out: dict[str, float] = {}
+        for s, _, t in self.stages:
+            out[s] = out.get(s, 0.0) + t
+        return out
+
+    def metadata(self) -> dict:
+        """What the Parquet files carry: scene, stages and their cost, versions."""
+        import numpy
+        import polars
+
+        return {
+            "scene": self.scene.to_dict(),
+            "stages": [{"stage": s, "replica": r, "seconds": t} for s, r, t in self.stages],
+            "versions": {
+                "sesp": _sesp.__version__,
+                "python": sys.version.split()[0],
+                "numpy": numpy.__version__,
+                "polars": polars.__version__,
+            },
+        }
+
+    def write(self, directory: str | Path) -> list[Path]:
+        """Every table as ``<name>.parquet`` in ``directory`` (metadata under ``sesp``)."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        meta = {"sesp": json.dumps(self.metadata())}
+        out = []
+        for name, t in self.tables.items():
+            p = d / f"{name}.parquet"
+            t.write_parquet(p, metadata=meta)
+            out.append(p)
+        return out
+
+    def summary(self) -> str:
+        """The observables and the cost of each stage, as printed by ``sesp run``."""
+        lines = [
+            f"scene {self.scene.name!r} ({self.scene.protocol}, "
+            f"{self.scene.replicas} replica(s)); stages: {', '.join(self.computed)}"
+        ]
+        t = self.tables.get("values")
+        if t is not None:
+            for row in t.iter_rows(named=True):
+                lines.append("  " + ", ".join(_fmt(k, v) for k, v in row.items()))
+        lines.append("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in self.seconds().items()))
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"<SceneResult {self.summary()}>"
+
+
+def _fmt(k, v) -> str:
+    if isinstance(v, float):
+        return f"{k} = {v:.5g}"
+    return f"{k} = {v}"
+
+
+def run(scene: Scene | str | Path, progress=False) -> SceneResult:
+    """Runs ``scene`` (a Scene, or a TOML path or text): only the stages its observables
+    need (:meth:`Scene.stages`), each timed."""
+    if not isinstance(scene, Scene):
+        scene = Scene.from_toml(scene)
+    scene.validate()
+    res = SceneResult(scene)
+    for k in range(scene.replicas):
+        _replica(scene, k, res, progress)
+    for name, parts in res._parts.items():
+        res.tables[name] = pl.concat(parts, how="diagonal_relaxed")
+    return res
+
+
+def _timed(res: SceneResult, stage: str, replica: int):
+    class _T:
+        def __enter__(self_):
+            self_.t0 = time.perf_counter()
+            return self_
+
+        def __exit__(self_, *exc):
+            res.stages.append((stage, replica, time.perf_counter() - self_.t0))
+            return False
+
+    return _T()
+
+
+def _add(res: SceneResult, name: str, table: pl.DataFrame, replica: int, **cols):
+    table = table.with_columns(
+        pl.lit(replica).alias("replica"), *[pl.lit(v).alias(k) for k, v in cols.items()]
+    )
+    res._parts.setdefault(name, []).append(table)
+
+
+def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
+    from . import analysis
+    from .dispersion import disperse
+    from .packing import pack
+    from .pairwise import pairwise
+
+    seed = scene.seed + k
+    obs = set(scene.observables)
+    kn = scene.knob
+    shape_cols = _shape_columns(scene.shapes[0])
+    values: dict = {"replica": k, "seed": seed, **shape_cols}
+    frames: dict = {}
+    gofr_frames: dict = {}
+    if scene.protocol == "pairwise":
+        keep = "allowed" if obs & {"soda", "gofr"} else "none"
+        other = scene.shapes[1] if len(scene.shapes) > 1 else None
+        with _timed(res, "pairwise", k):
+            r = pairwise(
+                scene.shapes[0],
+                kn("samples"),
+                seed=seed,
+                other=other,
+                keep=keep,
+                sampler=kn("sampler"),
+                progress=progress,
+            )
+        values.update(
+            excluded_area=r.excluded_area,
+            excluded_area_stderr=r.excluded_area_stderr,
+            samples=r.samples,
+        )
+        res.runs.append(r)
+        gofr_frames = {"pairwise": r}
+    elif scene.protocol == "dispersion":
+        box = scene.box
+        if box is None:
+            area = sum(c * s.area for c, s in zip(scene.counts, scene.shapes, strict=True))
+            box = math.sqrt(area / (scene.target_fraction or 0.1))
+        with _timed(res, "rsa", k):
+            conf = disperse(
+                scene.shapes,
+                box,
+                target_fraction=scene.target_fraction,
+                max_failures=kn("max_failures"),
+                seed=seed,
+                counts=scene.counts,
+                progress=progress,
+            )
+        values.update(
+            packing_fraction=conf.packing_fraction,
+            particles=conf.n,
+            number_density=conf.number_density,
+            stop_reason=conf.stop_reason,
+        )
+        res.runs.append(conf)
+        gofr_frames = {"dispersion": conf}
+        if "frames" in obs:
+            frames["dispersion"] = conf
+    else:
+        want_rig = scene.wants_pebble_game()
+        with _timed(res, "pack", k):
+            run_ = pack(
+                scene.shapes,
+                scene.counts,
+                seed=seed,
+                phi_start=kn("phi_start"),
+                phi_step=kn("phi_step"),
+                precision=kn("precision"),
+                stiffness=scene.stiffness,
+                tolerance=kn("tolerance"),
+                relaxer=scene.relaxer,
+                max_steps=kn("max_steps"),
+                rcp_overlap=kn("rcp_overlap"),
+                onset_pressure=kn("onset_pressure"),
+                phi_max=kn("phi_max"),
+                search_tolerance=kn("search_tolerance"),
+                dt_factor=kn("dt_factor"),
+                stall_window=kn("stall_window"),
+                rigidity=want_rig,
+                progress=progress,
+            )
+        res.runs.append(run_)
+        values.update(
+            onset=run_.onset,
+            rcp=run_.rcp,
+            box_limited=run_.box_limited,
+            particles=int(sum(scene.counts)),
+        )
+        if want_rig:
+            values["rlp"] = run_.rlp
+        table = run_.table
+        if not obs & {"coordination"}:
+            table = table.drop("z", "z_nonrattler", "rattler_fraction")
+        if not obs & {"pressure"}:
+            table = table.drop("pressure", "energy")
+        if not want_rig:
+            table = table.drop("rigid_fraction", "spans", "floppy_modes")
+        _add(res, "packing", table, k, **shape_cols)
+        if "coordination" in obs:
+            for label in ("onset", "rlp", "rcp"):
+                values[f"z_{label}"] = run_._z_at(getattr(run_, label))
+        if "rigidity" in obs:
+            with _timed(res, "rigidity", k):
+                label = "rlp" if "rlp" in run_.contacts else "onset"
+                if label in run_.contacts:
+                    rig = run_.rigidity(label)
+                    values["rigid_fraction"] = rig.largest_cluster_fraction()
+                    values["rigidity_frame"] = label
+        if "contacts" in obs:
+            for label, t in run_.contacts.items():
+                _add(res, "contacts", t, k, frame=label)
+        labels = [x for x in ("rlp", "rcp") if x in run_.frames]
+        if not labels:
+            labels = [x for x in ("onset", "last") if x in run_.frames][:1]
+        gofr_frames = {x: run_.frames[x] for x in labels}
+        if "frames" in obs:
+            frames = dict(run_.frames)
+    if "gofr" in obs:
+        with _timed(res, "gofr", k):
+            for label, data in gofr_frames.items():
+                bins = kn("gofr_bins")
+                if bins is None:  # pairwise tables bin by 960ths of the reach
+                    bins = 48 if scene.protocol == "pairwise" else 100
+                g = analysis.gofr(data, r_max=kn("gofr_r_max"), bins=bins)
+                _add(res, "gofr", g, k, method=label, **shape_cols)
+    if "soda" in obs:
+        with _timed(res, "soda", k):
+            for label, data in gofr_frames.items():
+                _add(res, "soda", analysis.soda(data), k, method=label, **shape_cols)
+    res.values.append(values)
+    res.frames.append(frames)
+    res._parts.setdefault("values", []).append(pl.DataFrame([values]))
+
+
+def _shape_columns(s: Shape) -> dict:
+    p = s.params
+    if p["kind"] == "sesp":
+        return {"n": float(p["n"]), "psi": float(p["psi"]), "thickness": float(p["thickness"])}
+    return {"kind": p["kind"], "thickness": float(p["thickness"])}

@@ -1,0 +1,624 @@
+"""The whole study of the paper from one call: ``sesp study`` / :func:`study`.
+
+For a grid of shapes (default n ∈ {0.5, 1, 2, 4, 8} × ψ ∈ {0, π/2, π, 3π/2}, thickness
+0.1) it runs, per shape, three scenes (:mod:`sesp.scene`): pairwise Monte Carlo (A_ex,
+SODA, g(r)), a dispersion at saturation (φ, SODA, g(r)) and packing runs with replicas
+(onset, RLP, RCP, coordination, SODA, g(r) at RLP and RCP). It writes one tidy Parquet
+table per method (scenes and versions in the metadata), the paper's figures and an
+``index.md`` / ``index.html`` page with a table of the numbers and a check of the
+paper's qualitative findings against this data.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+from . import _sesp
+from .errors import Interrupted
+from .scene import Scene, run
+from .shape import Shape
+
+FULL = {
+    "n": (0.5, 1.0, 2.0, 4.0, 8.0),
+    "psi": (0.0, math.pi / 2, math.pi, 3 * math.pi / 2),
+    "thickness": 0.1,
+    "replicas": 3,
+    "preset": "default",
+    "pair_samples": 1_000_000,
+    "dispersion_box": 14.0,
+    "dispersion_failures": 100_000,
+    "phi_cap": 0.6,
+}
+
+QUICK = {
+    "n": (1.0, 2.0, 4.0),
+    "psi": (math.pi / 2, math.pi),
+    "thickness": 0.1,
+    "replicas": 1,
+    "preset": "fast",
+    "pair_samples": 200_000,
+    "dispersion_box": 10.0,
+    "dispersion_failures": 20_000,
+    "phi_cap": 0.55,
+}
+
+
+def packing_count(shape: Shape, phi_cap: float, minimum: int = 32) -> int:
+    """Particles of a packing whose box stays wider than 4 bounding radii up to
+    ``phi_cap`` (the protocol ends box-limited below that)."""
+    side = 4.0 * shape.bounding_radius * 1.02
+    return max(minimum, math.ceil(phi_cap * side * side / shape.area))
+
+
+def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
+    """The three scenes of every shape of ``grid`` (a dict like :data:`FULL`)."""
+    out = []
+    for psi in grid["psi"]:
+        for n in grid["n"]:
+            s = Shape.sesp(n, psi, grid["thickness"], tolerance=1e-4)
+            label = f"n={n:g} psi={psi / math.pi:g}pi"
+            pair = Scene(
+                "pairwise",
+                [s],
+                observables=["excluded_area", "soda", "gofr"],
+                preset=grid["preset"],
+                accuracy={"samples": grid["pair_samples"]},
+                seed=seed,
+                name=f"pairwise {label}",
+            )
+            disp = Scene(
+                "dispersion",
+                [s],
+                observables=["packing_fraction", "soda", "gofr", "frames"],
+                box=grid["dispersion_box"],
+                preset=grid["preset"],
+                accuracy={"max_failures": grid["dispersion_failures"]},
+                seed=seed,
+                name=f"dispersion {label}",
+            )
+            packing = Scene(
+                "packing",
+                [s],
+                counts=[packing_count(s, grid["phi_cap"])],
+                observables=[
+                    "rlp",
+                    "rcp",
+                    "onset",
+                    "coordination",
+                    "pressure",
+                    "soda",
+                    "gofr",
+                    "frames",
+                ],
+                preset=grid["preset"],
+                replicas=grid["replicas"],
+                seed=seed,
+                name=f"packing {label}",
+            )
+            out.append((s, [pair, disp, packing]))
+    return out
+
+
+def study(
+    out: str | Path = "study-out",
+    quick: bool = False,
+    grid: dict | None = None,
+    seed: int = 0,
+    progress: bool = True,
+) -> dict:
+    """Runs the study and writes its artefacts into ``out``; returns the tables.
+
+    ``quick`` takes the reduced grid :data:`QUICK` (the README's main job, minutes on two
+    cores); ``grid`` overrides any entry of the chosen grid. Ctrl-C stops after the
+    current scene and writes what was finished."""
+    g = dict(QUICK if quick else FULL)
+    g.update(grid or {})
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = scenes(g, seed)
+    t_start = time.perf_counter()
+    results: list[tuple[Shape, dict]] = []
+    interrupted = False
+    total = len(plan) * 3
+    done = 0
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, unit="scene", desc="study", file=sys.stderr)
+    for shape, sc in plan:
+        per: dict = {}
+        try:
+            for scene in sc:
+                if bar is not None:
+                    bar.set_postfix_str(scene.name)
+                per[scene.protocol] = run(scene)
+                done += 1
+                if bar is not None:
+                    bar.update(1)
+        except (KeyboardInterrupt, Interrupted):
+            interrupted = True
+        if per:
+            results.append((shape, per))
+        if interrupted:
+            break
+    if bar is not None:
+        bar.close()
+    tables = _tables(results)
+    meta = {
+        "sesp_version": _sesp.__version__,
+        "python": sys.version.split()[0],
+        "grid": {k: list(v) if isinstance(v, tuple) else v for k, v in g.items()},
+        "quick": quick,
+        "seed": seed,
+        "interrupted": interrupted,
+        "seconds": time.perf_counter() - t_start,
+        "scenes": [s.to_dict() for _, sc in plan for s in sc],
+    }
+    for name, t in tables.items():
+        t.write_parquet(out / f"{name}.parquet", metadata={"sesp": json.dumps(meta)})
+    figures = _figures(results, tables, out)
+    findings = _findings(tables)
+    meta["seconds"] = time.perf_counter() - t_start
+    _page(out, tables, figures, findings, meta)
+    return {"tables": tables, "figures": figures, "findings": findings, "meta": meta}
+
+
+def _tables(results) -> dict[str, pl.DataFrame]:
+    parts: dict[str, list[pl.DataFrame]] = {}
+
+    def add(name, t):
+        parts.setdefault(name, []).append(t)
+
+    for _, per in results:
+        for proto, res in per.items():
+            values = res.tables["values"]
+            secs = res.seconds()
+            values = values.with_columns(pl.lit(sum(secs.values())).alias("seconds"))
+            add(proto, values)
+            if "gofr" in res.tables:
+                add("gofr", res.tables["gofr"].drop("replica"))
+            if proto == "packing":
+                add("increments", res.tables["packing"])
+    tables = {k: pl.concat(v, how="diagonal_relaxed") for k, v in parts.items()}
+    if "packing" in tables:
+        tables["critical_fractions"] = _critical(tables["packing"])
+    if "packing" in tables and "pairwise" in tables:
+        tables["rcm"] = _rcm(tables["increments"], tables["pairwise"], tables["packing"])
+    return tables
+
+
+def _critical(packing: pl.DataFrame) -> pl.DataFrame:
+    def agg(col):
+        v = pl.col(col).filter(pl.col(col).is_not_nan())
+        return [
+            v.mean().alias(col),
+            (v.std() / v.count().sqrt()).alias(f"{col}_stderr"),
+            v.count().alias(f"{col}_replicas"),
+        ]
+
+    return (
+        packing.group_by("n", "psi", "thickness")
+        .agg(pl.len().alias("replicas"), *agg("rlp"), *agg("onset"), *agg("rcp"))
+        .sort("psi", "n")
+        .with_columns(pl.col(pl.Float64).fill_null(float("nan")))
+    )
+
+
+def _rcm(increments, pairwise, packing) -> pl.DataFrame:
+    aex = pairwise.select("n", "psi", "excluded_area")
+    marks = packing.select("n", "psi", "replica", "onset", "rlp", "rcp")
+    t = increments.join(aex, on=["n", "psi"]).join(marks, on=["n", "psi", "replica"])
+    close = lambda c: ((pl.col("phi") - pl.col(c)).abs() < 1e-12).fill_null(False)  # noqa: E731
+    return t.select(
+        "n",
+        "psi",
+        "replica",
+        "phi",
+        "number_density",
+        "excluded_area",
+        (pl.col("number_density") * pl.col("excluded_area")).alias("rho_aex"),
+        "z",
+        "z_nonrattler",
+        close("onset").alias("is_onset"),
+        close("rlp").alias("is_rlp"),
+        close("rcp").alias("is_rcp"),
+    )
+
+
+# -- figures ------------------------------------------------------------------------
+
+
+def _figures(results, tables, out: Path) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import analysis, plot
+
+    figs: dict[str, str] = {}
+    if not results:
+        return figs
+    # configurations: one RCP (else last) frame per shape, rows ψ, columns n
+    ns = sorted({_n(s) for s, _ in results})
+    psis = sorted({_psi(s) for s, _ in results})
+    fig, axes = plt.subplots(
+        len(psis),
+        len(ns),
+        figsize=(2.6 * len(ns), 2.6 * len(psis)),
+        squeeze=False,
+        constrained_layout=True,
+    )
+    for ax in axes.flat:
+        ax.set_axis_off()
+    for s, per in results:
+        if "packing" not in per:
+            continue
+        frames = per["packing"].frames[0]
+        label = next((x for x in ("rcp", "last") if x in frames), None)
+        if label is None:
+            continue
+        ax = axes[psis.index(_psi(s)), ns.index(_n(s))]
+        ax.set_axis_on()
+        frames[label].plot(ax=ax, images=False)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(
+            f"n={_n(s):g}, ψ={_psi(s) / math.pi:g}π, {label} "
+            f"φ={frames[label].packing_fraction:.3f}",
+            fontsize=7,
+        )
+    figs["configurations"] = _save(fig, out, "configurations")
+
+    if "critical_fractions" in tables:
+        ax = plot.critical_fractions(tables["critical_fractions"])
+        ax.set_title("critical packing fractions")
+        figs["critical_fractions"] = _save(ax.figure, out, "critical_fractions")
+
+    if "rcm" in tables:
+        fig, ax = plt.subplots(figsize=(5.5, 4.5), constrained_layout=True)
+        t = tables["rcm"].filter(pl.col("replica") == 0)
+        keys = t.select("n", "psi").unique(maintain_order=True).rows()
+        plot.rcm(
+            [t.filter((pl.col("n") == n) & (pl.col("psi") == p)) for n, p in keys],
+            labels=[f"n={n:g}, ψ={p / math.pi:g}π" for n, p in keys],
+            ax=ax,
+        )
+        ax.set_title("z against ρ·A_ex (Random Contact Model)")
+        figs["rcm"] = _save(fig, out, "rcm")
+
+    # g(r), SODA and its decomposition for the four methods, on one shape
+    shape, per = _showcase(results)
+    methods = _method_data(per)
+    if methods:
+        fig = plt.figure(figsize=(15, 4.2), constrained_layout=True)
+        axs = fig.subplots(1, 1 + len(methods))
+        gtabs = [analysis.gofr(d, bins=48 if k == "pairwise" else 60) for k, d in methods.items()]
+        plot.gofr(gtabs, labels=list(methods), ax=axs[0])
+        axs[0].set_title(f"g(r), n={_n(shape):g}, ψ={_psi(shape) / math.pi:g}π")
+        reach = 2 * shape.bounding_radius
+        ext = (-reach, reach, -reach, reach)
+        for ax, (label, d) in zip(axs[1:], methods.items(), strict=True):
+            table = analysis.soda(d, r_max=_rmax(d, reach * 1.42))
+            plot.soda(table, shape=shape, ax=ax, size=0.4 if label == "pairwise" else 3, extent=ext)
+            ax.set_title(f"SODA: {label}")
+        figs["gofr_soda"] = _save(fig, out, "gofr_soda")
+
+        fig = plt.figure(figsize=(3.2 * len(methods), 6.2), constrained_layout=True)
+        sub = fig.subfigures(1, len(methods), squeeze=False)[0]
+        for sf, (label, d) in zip(sub, methods.items(), strict=True):
+            table = analysis.soda(d, r_max=_rmax(d, reach * 1.42))
+            pixels = 160 if label == "pairwise" else 80
+            om = analysis.orientation_map(table, extent=ext, pixels=pixels)
+            dm = analysis.density_map(table, extent=ext, pixels=pixels)
+            a1, a2 = sf.subplots(2, 1)
+            _decomposed(a1, a2, om, dm, shape)
+            sf.suptitle(label, fontsize=9)
+        figs["soda_decomposed"] = _save(fig, out, "soda_decomposed")
+
+        if "rcp" in methods or "last" in methods:
+            d = methods.get("rcp", methods.get("last"))
+            wide = 3 * reach
+            table = analysis.soda(d, r_max=_rmax(d, wide * 1.42))
+            dm = analysis.density_map(
+                table, extent=(-wide, wide, -wide, wide), pixels=200, radius=wide / 30
+            )
+            fig, ax = plt.subplots(figsize=(5.4, 4.6), constrained_layout=True)
+            im = ax.imshow(dm.values, origin="lower", extent=dm.extent, cmap="gray")
+            shape.plot(ax, facecolor="tab:red", edgecolor="tab:red")
+            fig.colorbar(im, ax=ax, label="n / n_mean")
+            ax.set_title("extended density map (packing), second neighbours", fontsize=9)
+            figs["density_extended"] = _save(fig, out, "density_extended")
+    plt.close("all")
+    return figs
+
+
+def _rmax(data, want: float) -> float:
+    """``want``, capped at half the shortest box side of configurations."""
+    frames = data if isinstance(data, list) else [data]
+    boxes = [min(f.box) for f in frames if hasattr(f, "box")]
+    return min([want] + [0.5 * b * (1 - 1e-9) for b in boxes])
+
+
+def _decomposed(a1, a2, om, dm, shape):
+    from matplotlib.colors import hsv_to_rgb
+
+    hsv = np.stack([om.values / (2 * math.pi), om.saturation, np.ones_like(om.values)], -1)
+    a1.imshow(hsv_to_rgb(hsv), origin="lower", extent=om.extent, interpolation="nearest")
+    a2.imshow(dm.values, origin="lower", extent=dm.extent, cmap="gray", interpolation="nearest")
+    for a, title in ((a1, "orientation"), (a2, "density")):
+        shape.plot(a, facecolor="black", edgecolor="black", linewidth=0.3)
+        a.set_title(title, fontsize=8)
+        a.set_xticks([])
+        a.set_yticks([])
+
+
+def _method_data(per) -> dict:
+    m: dict = {}
+    if "pairwise" in per:
+        m["pairwise"] = per["pairwise"].runs[0]
+    if "dispersion" in per:
+        m["dispersion"] = per["dispersion"].runs[0]
+    if "packing" in per:
+        frames = [f for f in per["packing"].frames]
+        for label in ("rlp", "onset", "rcp"):
+            fs = [f[label] for f in frames if label in f]
+            if fs and not (label == "onset" and "rlp" in m):
+                m[label] = fs if len(fs) > 1 else fs[0]
+        if "rcp" not in m:
+            fs = [f["last"] for f in frames if "last" in f]
+            if fs:
+                m["last"] = fs if len(fs) > 1 else fs[0]
+        if "rlp" in m and "onset" in m:
+            del m["onset"]
+    return m
+
+
+def _showcase(results):
+    for s, per in results:
+        if abs(_n(s) - 2) < 1e-9 and abs(_psi(s) - math.pi) < 1e-9:
+            return s, per
+    return results[0]
+
+
+def _n(s: Shape) -> float:
+    return float(s.params["n"])
+
+
+def _psi(s: Shape) -> float:
+    return float(s.params["psi"])
+
+
+def _save(fig, out: Path, name: str) -> str:
+    import matplotlib.pyplot as plt
+
+    p = out / f"{name}.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    return p.name
+
+
+# -- findings -----------------------------------------------------------------------
+
+
+def _monotone(xs, ys, sign):
+    pairs = [(x, y) for x, y in sorted(zip(xs, ys, strict=True)) if math.isfinite(y)]
+    if len(pairs) < 2:
+        return None
+    d = np.diff([y for _, y in pairs])
+    return bool(np.all(sign * d > 0))
+
+
+def _findings(tables) -> list[dict]:
+    out = []
+    crit = tables.get("critical_fractions")
+    if crit is not None:
+        for col, name in (("rlp", "φ_RLP"), ("onset", "φ_onset"), ("rcp", "φ_RCP")):
+            rows = []
+            for (n,), t in crit.group_by(["n"], maintain_order=True):
+                m = _monotone(t["psi"].to_list(), t[col].to_list(), +1)
+                if m is not None:
+                    rows.append((n, m))
+            out.append(
+                _verdict(
+                    f"{name} increases with aperture ψ",
+                    rows,
+                    lambda r: f"n={r[0]:g}: {'yes' if r[1] else 'no'}",
+                )
+            )
+        psis = sorted(set(crit["psi"].to_list()))
+        for col, name in (("rlp", "φ_RLP"), ("onset", "φ_onset"), ("rcp", "φ_RCP")):
+            rows = []
+            for psi in psis[:-1] if len(psis) > 1 else psis:
+                t = crit.filter(pl.col("psi") == psi)
+                m = _monotone(t["n"].to_list(), t[col].to_list(), -1)
+                if m is not None:
+                    rows.append((psi, m))
+            out.append(
+                _verdict(
+                    f"{name} decreases with corner sharpness n (all but the most open ψ)",
+                    rows,
+                    lambda r: f"ψ={r[0] / math.pi:g}π: {'yes' if r[1] else 'no'}",
+                )
+            )
+    rcm = tables.get("rcm")
+    if rcm is not None:
+        rows = []
+        for (n, psi), t in rcm.group_by(["n", "psi"], maintain_order=True):
+
+            def dev(flag, t=t):
+                s = t.filter(pl.col(flag))
+                if not len(s):
+                    return math.nan
+                return float(((s["z"] - s["rho_aex"]).abs() / s["rho_aex"]).mean())
+
+            lo = dev("is_rlp")
+            lo = dev("is_onset") if math.isnan(lo) else lo
+            hi = dev("is_rcp")
+            if math.isfinite(lo) and math.isfinite(hi):
+                rows.append((n, psi, lo, hi))
+        out.append(
+            _verdict(
+                "z departs from ρ·A_ex near RLP (or onset), and more near RCP",
+                [(r, r[3] > r[2] and r[2] > 0.05) for r in rows],
+                lambda x: (
+                    f"n={x[0][0]:g} ψ={x[0][1] / math.pi:g}π: |z−ρA|/ρA "
+                    f"{x[0][2]:.2f} → {x[0][3]:.2f}"
+                ),
+            )
+        )
+    g = tables.get("gofr")
+    if g is not None:
+        rows = []
+        for (n, psi), t in g.group_by(["n", "psi"], maintain_order=True):
+            peaks = {}
+            for (method,), u in t.group_by(["method"]):
+                u = u.group_by("r").agg(pl.col("g").mean()).sort("r")
+                k = int(np.argmax(u["g"].to_numpy()))
+                peaks[method] = (float(u["r"][k]), float(u["g"][k]))
+            pk = peaks.get("rcp") or peaks.get("last")
+            dp = peaks.get("dispersion")
+            if pk and dp:
+                rows.append(((n, psi, dp, pk), pk[1] > dp[1] and pk[0] <= dp[0]))
+        out.append(
+            _verdict(
+                "g(r)'s first peak is higher and further left for packings than dispersions",
+                rows,
+                lambda x: (
+                    f"n={x[0][0]:g} ψ={x[0][1] / math.pi:g}π: peak "
+                    f"{x[0][2][1]:.2f}@{x[0][2][0]:.2f} → {x[0][3][1]:.2f}@{x[0][3][0]:.2f}"
+                ),
+            )
+        )
+    return out
+
+
+def _verdict(claim, rows, describe) -> dict:
+    if not rows:
+        return {"claim": claim, "verdict": "not testable here", "detail": "no data"}
+    ok = sum(1 for r in rows if r[-1])
+    verdict = "holds" if ok == len(rows) else ("partly" if ok else "does not hold")
+    return {
+        "claim": claim,
+        "verdict": f"{verdict} ({ok}/{len(rows)})",
+        "detail": "; ".join(describe(r) for r in rows),
+    }
+
+
+# -- page ---------------------------------------------------------------------------
+
+
+def _number_table(tables) -> pl.DataFrame:
+    keys = ["n", "psi"]
+    t = None
+    if "pairwise" in tables:
+        t = tables["pairwise"].select(*keys, pl.col("excluded_area").alias("A_ex"))
+    if "dispersion" in tables:
+        d = (
+            tables["dispersion"]
+            .group_by(keys)
+            .agg(pl.col("packing_fraction").mean().alias("phi_dispersion"))
+        )
+        t = d if t is None else t.join(d, on=keys, how="full", coalesce=True)
+    if "critical_fractions" in tables:
+        c = tables["critical_fractions"].select(
+            *keys,
+            "replicas",
+            pl.col("onset").alias("phi_onset"),
+            pl.col("rlp").alias("phi_RLP"),
+            pl.col("rcp").alias("phi_RCP"),
+        )
+        t = c if t is None else t.join(c, on=keys, how="full", coalesce=True)
+    if "packing" in tables:
+        z = (
+            tables["packing"]
+            .group_by(keys)
+            .agg(pl.col("z_rcp").mean().alias("z_RCP"), pl.col("seconds").sum().alias("pack_s"))
+        )
+        t = z if t is None else t.join(z, on=keys, how="full", coalesce=True)
+    if t is None:
+        return pl.DataFrame()
+    return (
+        t.sort("psi", "n")
+        .with_columns((pl.col("psi") / math.pi).alias("psi/pi"))
+        .drop("psi")
+        .select("n", "psi/pi", pl.exclude("n", "psi/pi"))
+    )
+
+
+def _page(out: Path, tables, figures, findings, meta) -> None:
+    nums = _number_table(tables)
+    head = list(nums.columns)
+
+    def cell(v):
+        if isinstance(v, float):
+            return "–" if math.isnan(v) else f"{v:.4g}"
+        return str(v)
+
+    md = [
+        "# sesp study",
+        "",
+        f"sesp {meta['sesp_version']}, {'quick' if meta['quick'] else 'full'} grid: "
+        f"n ∈ {list(meta['grid']['n'])}, ψ/π ∈ "
+        f"{[round(p / math.pi, 3) for p in meta['grid']['psi']]}, thickness "
+        f"{meta['grid']['thickness']}, {meta['grid']['replicas']} packing replica(s), "
+        f"preset {meta['grid']['preset']!r}; {meta['seconds']:.0f} s in all"
+        + (" (interrupted: partial)" if meta["interrupted"] else "")
+        + ".",
+        "",
+        "## Numbers",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for row in nums.iter_rows():
+        md.append("| " + " | ".join(cell(v) for v in row) + " |")
+    md += [
+        "",
+        "φ_RLP is the first state whose largest rigid cluster spans the box; "
+        "frictionless SeSPs jam hypostatically, so it is often not reached (–) and "
+        "φ_onset (first state with P/k > 1e-7) stands beside it.",
+        "",
+        "## The paper's findings in this data",
+        "",
+    ]
+    for f in findings:
+        md.append(f"- **{f['claim']}**: {f['verdict']}. {f['detail']}")
+    md += ["", "## Figures", ""]
+    for name, file in figures.items():
+        md += [f"### {name.replace('_', ' ')}", "", f"![{name}]({file})", ""]
+    md += [
+        "## Tables",
+        "",
+        "Parquet files (scenes and versions in the metadata under "
+        "`sesp`): " + ", ".join(f"`{k}.parquet`" for k in tables),
+        "",
+    ]
+    (out / "index.md").write_text("\n".join(md) + "\n")
+    body = [
+        f"<h1>sesp study</h1><p>{html.escape(md[2])}</p><h2>Numbers</h2><table border=1 "
+        "cellpadding=3><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"
+    ]
+    for row in nums.iter_rows():
+        body.append("<tr>" + "".join(f"<td>{cell(v)}</td>" for v in row) + "</tr>")
+    body.append("</table><h2>The paper's findings in this data</h2><ul>")
+    for f in findings:
+        body.append(
+            f"<li><b>{html.escape(f['claim'])}</b>: {html.escape(f['verdict'])}. "
+            f"{html.escape(f['detail'])}</li>"
+        )
+    body.append("</ul><h2>Figures</h2>")
+    for name, file in figures.items():
+        body.append(f"<h3>{html.escape(name)}</h3><img src='{file}' style='max-width:100%'>")
+    (out / "index.html").write_text(
+        "<!doctype html><meta charset=utf-8><title>sesp study</title>" + "".join(body)
+    )
