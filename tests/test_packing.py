@@ -223,3 +223,18 @@ def test_too_few_particles_end_the_run_instead_of_raising():
     assert len(run.table) > 3 and run.table["converged"].all()
     side = min(run.frames["last"].box)
     assert side >= 4 * sesp.Shape.sesp(2, np.pi, thickness=0.2).bounding_radius * 0.999
+
+
+@pytest.mark.slow
+def test_flat_faced_chevrons_jam_through_stalled_relaxations():
+    """n = 1 (straight faces): a face pressed on a face has no single deepest point, the
+    energy is kinked at its minimum and torques never balance to the tolerance. The
+    stall rule ends those relaxations (measured: 200 000 steps per jammed increment and
+    no RCP within 100 s before it); the run then finds the onset and RCP."""
+    chevron = sesp.Shape.sesp(1, "180deg", 0.3)
+    run = sesp.pack(chevron, 16, seed=0, progress=False)
+    t = run.table
+    assert t["converged"].all()
+    assert t["stalled"].any()
+    assert 0.4 < run.onset < run.rcp < 0.7, (run.onset, run.rcp)
+    assert t["steps"].max() <= 20 * 2000  # no relaxation ran to max_steps

@@ -47,6 +47,7 @@ SCHEMA = {
         "z_onset",
         "z_rlp",
         "z_rcp",
+        "z_nr_rcp",
         "seconds",
     },
     "increments": {

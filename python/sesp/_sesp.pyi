@@ -133,10 +133,9 @@ def pack(
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity(
-    n_bodies: int,
+    disk: list[bool],
     pairs: npt.NDArray[np.int64],
     branch: npt.NDArray[np.float64],
-    disks: bool,
     box: tuple[float, float],
 ) -> dict[str, Any]: ...
 def wrapping(

@@ -208,7 +208,7 @@ def pack(
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
         stall_window: a relaxation stops as *stalled* (counted as at rest, row column
             ``stalled``) when over this many steps its worst residual has not halved and
-            its energy changed by less than 1e-5 of itself; 0 never. Flat faces (n = 1)
+            its energy changed by less than 1e-4 of itself; 0 never. Flat faces (n = 1)
             and cusps (n < 1) make the energy kinked at its minimum: the deepest point of
             a face contact jumps between the face's ends as the pair turns, so torques
             never balance to ``tolerance`` (docs/hard_cases.md).

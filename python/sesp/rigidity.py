@@ -126,12 +126,13 @@ def analyse(conf, contacts) -> RigidityAnalysis:
     (``PackingRun.contacts[label]``: columns i, j, bx, by)."""
     pairs = contacts.select("i", "j").to_numpy().astype(np.int64).reshape(-1, 2)
     branch = contacts.select("bx", "by").to_numpy().astype(np.float64).reshape(-1, 2)
-    disks = all(len(s.vertices) == 1 for s in conf.shapes)
+    is_disk = [len(s.vertices) == 1 for s in conf.shapes]
+    disk = [is_disk[int(k)] for k in conf.species]
+    disks = all(disk)
     raw = _sesp.network_rigidity(
-        conf.n,
+        disk,
         np.ascontiguousarray(pairs),
         np.ascontiguousarray(branch),
-        disks,
         conf.box,
     )
     k, l = (2, 3) if disks else (3, 3)  # noqa: E741

@@ -619,7 +619,9 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
         _add(res, "packing", table, k, **shape_cols)
         if "coordination" in obs:
             for label in ("onset", "rlp", "rcp"):
-                values[f"z_{label}"] = run_._z_at(getattr(run_, label))
+                phi = getattr(run_, label)
+                values[f"z_{label}"] = _column_at(table, phi, "z")
+                values[f"z_nr_{label}"] = _column_at(table, phi, "z_nonrattler")
         if "rigidity" in obs:
             with _timed(res, "rigidity", k):
                 label = "rlp" if "rlp" in run_.contacts else "onset"
@@ -651,6 +653,14 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
     res.values.append(values)
     res.frames.append(frames)
     res._parts.setdefault("values", []).append(pl.DataFrame([values]))
+
+
+def _column_at(table: pl.DataFrame, phi: float, column: str) -> float:
+    """``column`` of the row at packing fraction ``phi`` (NaN where phi is NaN)."""
+    if math.isnan(phi):
+        return math.nan
+    t = table.filter((pl.col("phi") - phi).abs() < 1e-12)
+    return float(t[column][0]) if len(t) else math.nan
 
 
 def _shape_columns(s: Shape) -> dict:

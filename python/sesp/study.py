@@ -36,6 +36,7 @@ FULL = {
     "dispersion_box": 14.0,
     "dispersion_failures": 100_000,
     "phi_cap": 0.6,
+    "rcp_overlap": 0.5,
 }
 
 QUICK = {
@@ -48,6 +49,7 @@ QUICK = {
     "dispersion_box": 10.0,
     "dispersion_failures": 20_000,
     "phi_cap": 0.55,
+    "rcp_overlap": 0.5,
 }
 
 
@@ -99,6 +101,7 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
                     "frames",
                 ],
                 preset=grid["preset"],
+                accuracy={"rcp_overlap": grid["rcp_overlap"]},
                 replicas=grid["replicas"],
                 seed=seed,
                 name=f"packing {label}",
@@ -586,7 +589,10 @@ def _page(out: Path, tables, figures, findings, meta) -> None:
         "",
         "φ_RLP is the first state whose largest rigid cluster spans the box; "
         "frictionless SeSPs jam hypostatically, so it is often not reached (–) and "
-        "φ_onset (first state with P/k > 1e-7) stands beside it.",
+        "φ_onset (first state with P/k > 1e-7) stands beside it. φ_RCP is the last state "
+        f"whose deepest overlap stays below {meta['grid']['rcp_overlap']:g} of the "
+        "thickness: the paper's 'before particles are forced to intersect' (a thin wall "
+        "indented by half its thickness). z_RCP counts every contact per particle.",
         "",
         "## The paper's findings in this data",
         "",

@@ -650,17 +650,17 @@ fn game_items<'py>(
 }
 
 /// Rigid clusters of a contact network (see `sesp.rigidity.analyse`): rattlers, the
-/// bars played, the game, and per cluster whether it wraps the box.
+/// bars played, the game, and per cluster whether it wraps the box. `disk` says per
+/// body whether it is a disk.
 #[pyfunction]
 fn network_rigidity<'py>(
     py: Python<'py>,
-    n_bodies: usize,
+    disk: Vec<bool>,
     pairs: PyReadonlyArray2<'py, i64>,
     branch: PyReadonlyArray2<'py, f64>,
-    disks: bool,
     r#box: (f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
-    let list = bar_list(py, &pairs, n_bodies)?;
+    let list = bar_list(py, &pairs, disk.len())?;
     let br = points(py, "branch", &branch)?;
     if br.len() != list.len() {
         return Err(param(
@@ -677,7 +677,7 @@ fn network_rigidity<'py>(
         .map(|(b, v)| (b[0], b[1], *v))
         .collect();
     let r = guarded(py, move || {
-        sesp_core::rigidity::analyse(n_bodies, &contacts, disks, &bx)
+        sesp_core::rigidity::analyse(&disk, &contacts, &bx)
     })?;
     let d = PyDict::new(py);
     d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;

@@ -122,22 +122,21 @@ pub struct Packing {
     pub box_limited: bool,
 }
 
-/// Minimum contacts of a non-rattler: 3 for disks (2 translations + 1), 4 for bodies
-/// whose rotation matters.
-fn min_contacts(shape: &Shape) -> u32 {
-    if shape.vertices().len() == 1 {
-        3
-    } else {
-        4
-    }
+/// Per body, whether it is a disk (a single-vertex centre line).
+fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
+    species
+        .iter()
+        .map(|&s| shapes[s as usize].vertices().len() == 1)
+        .collect()
 }
 
-/// Rattlers removed iteratively: a body with fewer than its minimum contacts among the
-/// remaining bodies is a rattler, and removing it may make its neighbours rattlers.
+/// Rattlers removed iteratively by the crate's one rule
+/// ([`crate::rigidity::min_contacts`]): a body with fewer contacts among the remaining
+/// bodies is a rattler, and removing it may make its neighbours rattlers.
 pub fn rattlers(shapes: &[Shape], species: &[u32], network: &[PairContact]) -> Vec<bool> {
-    let need: Vec<u32> = species
-        .iter()
-        .map(|&s| min_contacts(&shapes[s as usize]))
+    let need: Vec<u32> = disk_flags(shapes, species)
+        .into_iter()
+        .map(crate::rigidity::min_contacts)
         .collect();
     let pairs: Vec<(u32, u32)> = network.iter().map(|c| (c.i, c.j)).collect();
     crate::rigidity::rattlers(&need, &pairs)
@@ -161,15 +160,13 @@ fn row(
         .filter(|c| !rat[c.i as usize] && !rat[c.j as usize])
         .count();
     let pressure = out.forces.virial / (2.0 * area);
-    let disks = sys.shapes.iter().all(|s| s.vertices().len() == 1);
     let pairs: Vec<(u32, u32, [f64; 2])> =
         out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
     // the game only where a rigid cluster can exist: some body outside the rattlers
     let rig = if kept > 0 && spec.rigidity {
         Some(crate::rigidity::analyse(
-            sys.species.len(),
+            &disk_flags(sys.shapes, sys.species),
             &pairs,
-            disks,
             &sys.pbox,
         )?)
     } else {

@@ -52,7 +52,7 @@ pub struct RelaxSpec {
     pub dt_factor: f64,
     /// A relaxation is *stalled*, and stops, when over this many steps its worst
     /// residual (force, torque / R, over the mean force) has not halved and its energy
-    /// has changed by less than 1e-5 of itself (0: never). Flat faces pressed together
+    /// has changed by less than 1e-4 of itself (0: never). Flat faces pressed together
     /// (n = 1) and cusps (n < 1) make the energy kinked at its minimum: the deepest point
     /// of a face contact jumps from one end of the face to the other as the pair turns,
     /// so no state balances torques to `tolerance`, and FIRE creeps on for ever.
@@ -131,7 +131,7 @@ fn residual(f: &Forces, r: &[f64]) -> f64 {
 }
 
 /// Watches a relaxation for a stall: no halving of the residual and no relative
-/// energy change of 1e-5 over `window` steps.
+/// energy change of 1e-4 over `window` steps.
 struct Stall {
     window: u64,
     since: u64,
@@ -164,7 +164,7 @@ impl Stall {
         if steps - self.since < self.window {
             return false;
         }
-        let flat = (f.energy - self.energy).abs() <= 1e-5 * self.energy;
+        let flat = (f.energy - self.energy).abs() <= 1e-4 * self.energy;
         let stuck = self.best > 0.5 * self.at_start;
         (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
         flat && stuck

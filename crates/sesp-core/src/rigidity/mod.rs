@@ -7,6 +7,6 @@ pub mod network;
 pub mod pebble;
 pub mod spanning;
 
-pub use network::{analyse, rattlers, NetworkRigidity};
+pub use network::{analyse, min_contacts, rattlers, NetworkRigidity};
 pub use pebble::{pebble_game, PebbleGame};
 pub use spanning::wrapping;

@@ -2,8 +2,9 @@
 //! that locates random loose packing.
 //!
 //! Each contact point is a bar (a pair touching at two points gives two bars). Bodies
-//! with fewer than `need` bars (3 for disks, 4 otherwise) are rattlers, removed
-//! iteratively since removing one may make its neighbours rattlers. All-disk networks
+//! with fewer than [`min_contacts`] bars (3 for disks, 4 otherwise) are rattlers,
+//! removed iteratively since removing one may make its neighbours rattlers; the packing
+//! protocol's rattler counts use the same rule. All-disk networks
 //! play the (2, 3) game on the centres with one bar per touching pair (a frictionless
 //! disk's rotation is decoupled from its contacts); others the (3, 3) body-bar game
 //! (Tay's theorem). The largest cluster spans if it wraps the periodic box.
@@ -41,6 +42,17 @@ impl NetworkRigidity {
     }
 }
 
+/// Fewest frictionless contacts that can hold a body: 3 for a disk (two translations;
+/// its rotation is decoupled from normal forces), 4 for any other body (d + 1 for its
+/// three degrees of freedom). The one rattler rule of the crate.
+pub fn min_contacts(disk: bool) -> u32 {
+    if disk {
+        3
+    } else {
+        4
+    }
+}
+
 /// Rattlers of a network: a body with fewer than `need[body]` contacts among the
 /// remaining bodies is one, and removing it may make its neighbours rattlers.
 pub fn rattlers(need: &[u32], pairs: &[(u32, u32)]) -> Vec<bool> {
@@ -71,21 +83,33 @@ pub fn rattlers(need: &[u32], pairs: &[(u32, u32)]) -> Vec<bool> {
     out
 }
 
-/// Rigid clusters of `n` bodies touching at `contacts` (i, j, branch x_j − x_i), in
-/// contact order; `disks` selects the (2, 3) game with one bar per pair.
+/// Rigid clusters of the bodies `disk` lists (true for a disk) touching at `contacts`
+/// (i, j, branch x_j − x_i), in contact order. All-disk networks play the (2, 3) game
+/// with one bar per pair; rattlers follow [`min_contacts`] body by body.
 pub fn analyse(
-    n: usize,
+    disk: &[bool],
     contacts: &[(u32, u32, [f64; 2])],
-    disks: bool,
     pbox: &PeriodicBox,
 ) -> Result<NetworkRigidity> {
+    let n = disk.len();
+    let disks = disk.iter().all(|&d| d);
+    if let Some(c) = contacts
+        .iter()
+        .find(|c| c.0 as usize >= n || c.1 as usize >= n)
+    {
+        return Err(crate::error::SespError::invalid(
+            "contacts",
+            format!("({}, {})", c.0, c.1),
+            format!("body indices below {n}"),
+        ));
+    }
     let mut list: Vec<(u32, u32, [f64; 2])> = contacts.to_vec();
     if disks {
         // one bar per touching pair, the first contact's branch
         let mut seen = std::collections::HashSet::new();
         list.retain(|c| seen.insert((c.0, c.1)));
     }
-    let need = vec![if disks { 3 } else { 4 }; n];
+    let need: Vec<u32> = disk.iter().map(|&d| min_contacts(d)).collect();
     let pairs: Vec<(u32, u32)> = list.iter().map(|c| (c.0, c.1)).collect();
     let rattler = rattlers(&need, &pairs);
     let kept: Vec<&(u32, u32, [f64; 2])> = list
@@ -127,13 +151,13 @@ mod tests {
                 c.push((id(x, y), id(x + shift + w - 1, y + 1), [-0.5, dy]));
             }
         }
-        let r = analyse(w * h, &c, true, &pbox).unwrap();
+        let r = analyse(&vec![true; w * h], &c, &pbox).unwrap();
         assert!(r.rattler.iter().all(|&x| !x));
         assert_eq!(r.largest_fraction(), 1.0);
         assert!(r.spans() && r.wraps[0] == [true, true]);
         // a lone body with two contacts is a rattler, and so on down the chain
         let chain = [(0, 1, [1.0, 0.0]), (1, 2, [1.0, 0.0])];
-        let r = analyse(3, &chain, true, &pbox).unwrap();
+        let r = analyse(&[true; 3], &chain, &pbox).unwrap();
         assert!(r.rattler.iter().all(|&x| x) && !r.spans());
     }
 }
