@@ -618,7 +618,7 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
             table = table.drop("rigid_fraction", "spans", "floppy_modes")
         _add(res, "packing", table, k, **shape_cols)
         if "coordination" in obs:
-            for label in ("onset", "rlp", "rcp"):
+            for label in ("onset", "rlp", "rcp") if want_rig else ("onset", "rcp"):
                 phi = getattr(run_, label)
                 values[f"z_{label}"] = _column_at(table, phi, "z")
                 values[f"z_nr_{label}"] = _column_at(table, phi, "z_nonrattler")
