@@ -320,9 +320,13 @@ def _figures(results, tables, out: Path) -> dict[str, str]:
         sub = fig.subfigures(1, len(methods), squeeze=False)[0]
         for sf, (label, d) in zip(sub, methods.items(), strict=True):
             table = analysis.soda(d, r_max=_rmax(d, reach * 1.42))
-            pixels = 160 if label == "pairwise" else 80
-            om = analysis.orientation_map(table, extent=ext, pixels=pixels)
-            dm = analysis.density_map(table, extent=ext, pixels=pixels)
+            # a packing frame holds a few hundred neighbour pairs, the pairwise table
+            # hundreds of thousands: coarser pixels and a wider average for the former
+            sparse = label != "pairwise"
+            pixels = 80 if sparse else 160
+            radius = (ext[1] - ext[0]) / (12 if sparse else 40)
+            om = analysis.orientation_map(table, extent=ext, pixels=pixels, radius=radius)
+            dm = analysis.density_map(table, extent=ext, pixels=pixels, radius=radius)
             a1, a2 = sf.subplots(2, 1)
             _decomposed(a1, a2, om, dm, shape)
             sf.suptitle(label, fontsize=9)
@@ -358,8 +362,8 @@ def _decomposed(a1, a2, om, dm, shape):
     hsv = np.stack([om.values / (2 * math.pi), om.saturation, np.ones_like(om.values)], -1)
     a1.imshow(hsv_to_rgb(hsv), origin="lower", extent=om.extent, interpolation="nearest")
     a2.imshow(dm.values, origin="lower", extent=dm.extent, cmap="gray", interpolation="nearest")
-    for a, title in ((a1, "orientation"), (a2, "density")):
-        shape.plot(a, facecolor="black", edgecolor="black", linewidth=0.3)
+    for a, title, colour in ((a1, "orientation", "black"), (a2, "density", "tab:red")):
+        shape.plot(a, facecolor=colour, edgecolor=colour, linewidth=0.3)
         a.set_title(title, fontsize=8)
         a.set_xticks([])
         a.set_yticks([])

@@ -1,6 +1,12 @@
 //! Thin pyo3 binding of `sesp-core`: converts arrays, releases the GIL, maps errors.
 //! It holds no physics; every computation is a call into the core.
 
+/// mimalloc for every allocation of the extension: the contact search allocates small
+/// vectors per pair and the SODA table megabytes per call; glibc's malloc returned those
+/// pages to the OS after each call and faulted them in again (decisions.md).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,

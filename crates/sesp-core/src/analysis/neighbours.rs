@@ -22,7 +22,7 @@ pub(crate) fn check_range(pbox: &PeriodicBox, r_max: f64) -> Result<()> {
 
 /// Particles per unit of parallel work: fixed, so the output is the same for any
 /// thread count, and large enough that per-chunk accumulators cost nothing.
-const CHUNK: usize = 256;
+pub(crate) const CHUNK: usize = 256;
 
 /// Calls `visit(acc, i, j, dx, dy)` for every neighbour j ≠ i of i closer than `r_max`
 /// (minimum image, (dx, dy) = x_j − x_i). Particles are taken in fixed chunks of
