@@ -249,3 +249,22 @@ def test_critical_fractions_table_and_figure(tmp_path):
     ax.figure.savefig(tmp_path / "critical.png")
     with pytest.raises(sesp.errors.ParameterError, match="one SeSP"):
         sesp.analysis.critical_fractions([sesp.pack(sesp.Shape.disk(0.5), 12, progress=False)])
+
+
+def test_pair_placements_draws_only_allowed_non_overlapping_placements(tmp_path):
+    """The pairwise picture: the fixed particle plus `count` placements, each of which
+    is an allowed (non-overlapping) sample of the run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    semi = sesp.Shape.sesp(2, np.pi, 0.1)
+    r = sesp.pairwise(semi, 20_000, seed=2)
+    ax = sesp.plot.pair_placements(r, count=10)
+    assert len(ax.patches) == 11  # ten placements and the reference
+    ax.figure.savefig(tmp_path / "pairs.png")
+    allowed = r.table.filter(~r.table["overlap"])
+    assert not sesp.overlaps(
+        semi, (0, 0, 0), semi, allowed.select("x", "y", "dtheta").to_numpy()[:200]
+    ).any()
+    with pytest.raises(sesp.errors.ParameterError, match="keep='none'"):
+        sesp.plot.pair_placements(sesp.pairwise(semi, 1000, keep="none"))

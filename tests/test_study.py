@@ -108,6 +108,7 @@ def test_quick_study_writes_tables_figures_and_page(small_study):
         assert meta["sesp_version"] == sesp.__version__ and meta["quick"] is True
         assert {s["protocol"] for s in meta["scenes"]} == {"pairwise", "dispersion", "packing"}
     for fig in (
+        "methods",
         "configurations",
         "critical_fractions",
         "rcm",

@@ -125,6 +125,44 @@ def configuration(conf, ax=None, **kwargs):
     return conf.plot(ax=ax, **kwargs)
 
 
+def pair_placements(result, count: int = 12, ax=None, seed: int = 0):
+    """The pairwise method as a picture: the fixed particle (black) and ``count`` of the
+    allowed placements of the second (true outlines coloured by Δθ), drawn at random
+    from a :class:`~sesp.PairResult` kept with ``keep="allowed"`` or ``"all"``."""
+    import matplotlib.pyplot as plt
+
+    if result.table is None:
+        raise ParameterError("result was run with keep='none': no placements to draw")
+    ax = _axes(ax, (4.5, 4.5))
+    t = result.table.filter(~pl.col("overlap"))
+    if len(t) == 0:
+        raise ParameterError("result has no allowed placement to draw")
+    rng = np.random.default_rng(seed)
+    reach = result.reach
+    near = t.filter(pl.col("x") ** 2 + pl.col("y") ** 2 < (0.8 * reach) ** 2)
+    pick = near if len(near) >= count else t
+    rows = rng.choice(len(pick), size=min(count, len(pick)), replace=False)
+    cmap = plt.get_cmap("twilight")
+    for k in rows:
+        x, y, d = (float(pick[c][int(k)]) for c in ("x", "y", "dtheta"))
+        result.other.plot(
+            ax,
+            pose=(x, y, d),
+            facecolor=cmap(d / (2 * math.pi)),
+            edgecolor="black",
+            linewidth=0.3,
+            alpha=0.85,
+        )
+    _reference(ax, result.shape)
+    ax.set_xlim(-reach, reach)
+    ax.set_ylim(-reach, reach)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / curve half-width")
+    ax.set_ylabel("y / curve half-width")
+    ax.set_title(f"pairwise: {len(rows)} allowed placements", fontsize=9)
+    return ax
+
+
 def rcm(tables, labels=None, ax=None, column: str = "z"):
     """z against ρ·⟨A_ex⟩ from :func:`sesp.analysis.rcm` tables (one or a list), with the
     Random Contact Model line z = ρ·⟨A_ex⟩; RLP hollow squares (the pressure onset

@@ -67,30 +67,31 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
         for n in grid["n"]:
             s = Shape.sesp(n, psi, grid["thickness"], tolerance=1e-4)
             label = f"n={n:g} psi={psi / math.pi:g}pi"
-            pair = Scene(
-                "pairwise",
-                [s],
-                observables=["excluded_area", "soda", "gofr"],
-                preset=grid["preset"],
-                accuracy={"samples": grid["pair_samples"]},
-                seed=seed,
-                name=f"pairwise {label}",
+
+            def scene(protocol, observables, accuracy, label=label, s=s, **kw):
+                return Scene(
+                    protocol,
+                    [s],
+                    observables=observables,
+                    preset=grid["preset"],
+                    accuracy=accuracy,
+                    seed=seed,
+                    name=f"{protocol} {label}",
+                    **kw,
+                )
+
+            pair = scene(
+                "pairwise", ["excluded_area", "soda", "gofr"], {"samples": grid["pair_samples"]}
             )
-            disp = Scene(
+            disp = scene(
                 "dispersion",
-                [s],
-                observables=["packing_fraction", "soda", "gofr", "frames"],
+                ["packing_fraction", "soda", "gofr", "frames"],
+                {"max_failures": grid["dispersion_failures"]},
                 box=grid["dispersion_box"],
-                preset=grid["preset"],
-                accuracy={"max_failures": grid["dispersion_failures"]},
-                seed=seed,
-                name=f"dispersion {label}",
             )
-            packing = Scene(
+            packing = scene(
                 "packing",
-                [s],
-                counts=[packing_count(s, grid["phi_cap"])],
-                observables=[
+                [
                     "rlp",
                     "rcp",
                     "onset",
@@ -100,11 +101,9 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
                     "gofr",
                     "frames",
                 ],
-                preset=grid["preset"],
-                accuracy={"rcp_overlap": grid["rcp_overlap"]},
+                {"rcp_overlap": grid["rcp_overlap"]},
+                counts=[packing_count(s, grid["phi_cap"])],
                 replicas=grid["replicas"],
-                seed=seed,
-                name=f"packing {label}",
             )
             out.append((s, [pair, disp, packing]))
     return out
@@ -303,6 +302,28 @@ def _figures(results, tables, out: Path) -> dict[str, str]:
     shape, per = _showcase(results)
     methods = _method_data(per)
     if methods:
+        # the paper's first figure: one configuration of each method
+        fig, axs = plt.subplots(
+            1,
+            len(methods),
+            figsize=(3.6 * len(methods), 3.8),
+            constrained_layout=True,
+            squeeze=False,
+        )
+        for ax, (label, d) in zip(axs[0], methods.items(), strict=True):
+            if label == "pairwise":
+                plot.pair_placements(d, ax=ax)
+            else:
+                conf = d[0] if isinstance(d, list) else d
+                conf.plot(ax=ax)
+                ax.set_title(f"{label}: N = {conf.n}, φ = {conf.packing_fraction:.3f}", fontsize=9)
+            ax.set_xticks([])
+            ax.set_yticks([])
+        fig.suptitle(
+            f"the four methods, n = {_n(shape):g}, ψ = {_psi(shape) / math.pi:g}π", fontsize=10
+        )
+        figs["methods"] = _save(fig, out, "methods")
+
         fig = plt.figure(figsize=(15, 4.2), constrained_layout=True)
         axs = fig.subplots(1, 1 + len(methods))
         gtabs = [analysis.gofr(d, bins=48 if k == "pairwise" else 60) for k, d in methods.items()]
@@ -334,8 +355,10 @@ def _figures(results, tables, out: Path) -> dict[str, str]:
 
         if "rcp" in methods or "last" in methods:
             d = methods.get("rcp", methods.get("last"))
-            wide = 3 * reach
-            table = analysis.soda(d, r_max=_rmax(d, wide * 1.42))
+            # as wide as the frames allow: the square's corners inside the SODA radius
+            r_soda = _rmax(d, 3 * reach * 1.42)
+            wide = r_soda / 1.42
+            table = analysis.soda(d, r_max=r_soda)
             dm = analysis.density_map(
                 table, extent=(-wide, wide, -wide, wide), pixels=200, radius=wide / 30
             )
@@ -344,6 +367,8 @@ def _figures(results, tables, out: Path) -> dict[str, str]:
             shape.plot(ax, facecolor="tab:red", edgecolor="tab:red")
             fig.colorbar(im, ax=ax, label="n / n_mean")
             ax.set_title("extended density map (packing), second neighbours", fontsize=9)
+            ax.set_xlabel("x / curve half-width")
+            ax.set_ylabel("y / curve half-width")
             figs["density_extended"] = _save(fig, out, "density_extended")
     plt.close("all")
     return figs
