@@ -8,6 +8,7 @@ import numpy as np
 import polars as pl
 import pytest
 from scipy import stats
+from subprocesses import outputs_by_threads
 
 import sesp
 from sesp import analysis
@@ -188,20 +189,7 @@ print(sesp.num_threads(), h.hexdigest())
 
 
 def test_same_output_on_one_and_two_threads():
-    import os
-    import subprocess
-    import sys
-
-    out = []
-    for n in ("1", "2"):
-        res = subprocess.run(
-            [sys.executable, "-c", THREADS],
-            capture_output=True,
-            text=True,
-            check=True,
-            env=dict(os.environ, RAYON_NUM_THREADS=n),
-        )
-        out.append(res.stdout.split())
+    out = outputs_by_threads(THREADS)
     assert [o[0] for o in out] == ["1", "2"] and out[0][1] == out[1][1]
 
 

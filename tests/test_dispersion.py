@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 import math
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import shapely
 from scipy.spatial import cKDTree
+from subprocesses import interrupted
 
 import sesp
 from reference import QUAD_SEGS
@@ -192,14 +191,8 @@ except sesp.Interrupted as stop:
 
 
 def test_ctrl_c_keeps_what_was_placed():
-    p = subprocess.Popen([sys.executable, "-c", CTRL_C], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(1.0)
-    t0 = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    rc = p.wait(timeout=30)
-    waited = time.perf_counter() - t0
-    word, n, reason = p.stdout.read().split()
+    rc, rest, waited = interrupted(CTRL_C)
+    word, n, reason = rest.split()
     assert rc == 7 and word == "interrupted" and int(n) > 0 and reason == "interrupted"
     assert waited < 1.0, waited
 

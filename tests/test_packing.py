@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from subprocesses import outputs_by_threads
 
 import sesp
 
@@ -52,16 +52,7 @@ print(sesp.num_threads(), t.hash_rows().sum(), repr(run.frames["last"].poses.sum
 
 
 def test_same_run_on_one_and_two_threads():
-    out = []
-    for n in ("1", "2"):
-        res = subprocess.run(
-            [sys.executable, "-c", DETERMINISM],
-            capture_output=True,
-            text=True,
-            check=True,
-            env=dict(os.environ, RAYON_NUM_THREADS=n),
-        )
-        out.append(res.stdout.split())
+    out = outputs_by_threads(DETERMINISM)
     assert [o[0] for o in out] == ["1", "2"] and out[0][1:] == out[1][1:]
 
 

@@ -10,17 +10,15 @@ curve, which moves A_ex by < 1e-4 relative, below the statistical error at 1e6 s
 from __future__ import annotations
 
 import math
-import os
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import polars as pl
 import pytest
 import shapely
 from scipy.special import gamma
+from subprocesses import interrupted, outputs_by_threads
 
 import sesp
 from reference import exact_curve
@@ -217,17 +215,7 @@ print(sesp.num_threads(), r.overlaps, repr(r.excluded_area), h.hexdigest())
 
 
 def test_same_result_on_one_and_two_threads():
-    out = []
-    for threads in ("1", "2"):
-        env = dict(os.environ, RAYON_NUM_THREADS=threads)
-        res = subprocess.run(
-            [sys.executable, "-c", DETERMINISM],
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        out.append(res.stdout.split())
+    out = outputs_by_threads(DETERMINISM)
     assert out[0][0] == "1" and out[1][0] == "2"
     assert out[0][1:] == out[1][1:]
 
@@ -304,14 +292,8 @@ except KeyboardInterrupt:
 
 
 def test_ctrl_c_stops_within_a_second():
-    p = subprocess.Popen([sys.executable, "-c", CTRL_C], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(1.0)
-    t0 = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    rc = p.wait(timeout=30)
-    waited = time.perf_counter() - t0
-    assert rc == 7 and p.stdout.read().strip() == "interrupted"
+    rc, rest, waited = interrupted(CTRL_C)
+    assert rc == 7 and rest.strip() == "interrupted"
     assert waited < 1.0, waited
 
 
