@@ -237,9 +237,8 @@ pub fn contacts(
         hits.push(((i, j), (depth, p, normal)));
         ends.push((qa, qb));
     }
-    // Group hits that are neighbours along both centre lines (union-find).
-    // Sorted keys and binary search instead of hash maps: a long nested pair has ~10⁴
-    // hits and nine neighbour lookups each.
+    // Group hits that are neighbours along both centre lines (union-find), over keys
+    // sorted by (i, j) and indexed by i (no hash maps).
     let mut order: Vec<usize> = (0..hits.len()).collect();
     order.sort_unstable_by_key(|&k| hits[k].0);
     let hits: Vec<((u32, u32), Hit)> = order.iter().map(|&k| hits[k]).collect();
@@ -264,17 +263,30 @@ pub fn contacts(
             None
         }
     };
+    // Keys are sorted by i: `first[i]..first[i + 1]` are the hits of a's segment i (a
+    // few each), so the neighbours of a hit are found by scanning five short runs
+    // instead of 25 binary searches over all hits.
+    let mut first = vec![0usize; na as usize + 1];
+    for &(i, _) in &keys {
+        first[i as usize + 1] += 1;
+    }
+    for k in 0..na as usize {
+        first[k + 1] += first[k];
+    }
+    let near_j = |j: u32, j2: u32| -> bool {
+        let d = (j2 as i64 - j as i64).abs();
+        d <= 2 || (b.is_closed() && nb - d <= 2)
+    };
     for (n, &(i, j)) in keys.iter().enumerate() {
         // closest partners of neighbouring segments can skip one index
         for di in -2..=2 {
-            for dj in -2..=2 {
-                let (Some(i2), Some(j2)) = (
-                    step(i, di, na, a.is_closed()),
-                    step(j, dj, nb, b.is_closed()),
-                ) else {
-                    continue;
-                };
-                if let Ok(n2) = keys.binary_search(&(i2, j2)) {
+            let Some(i2) = step(i, di, na, a.is_closed()) else {
+                continue;
+            };
+            let run = first[i2 as usize]..first[i2 as usize + 1];
+            for (n2, &(_, j2)) in keys[run.clone()].iter().enumerate() {
+                let n2 = run.start + n2;
+                if n2 != n && near_j(j, j2) {
                     let (r1, r2) = (root(&mut parent, n), root(&mut parent, n2));
                     if r1 != r2 {
                         parent[r1.max(r2)] = r1.min(r2);
