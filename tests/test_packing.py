@@ -229,3 +229,22 @@ def test_flat_faced_chevrons_jam_through_stalled_relaxations():
     assert t["stalled"].any()
     assert 0.4 < run.onset < run.rcp < 0.7, (run.onset, run.rcp)
     assert t["steps"].max() <= 20 * 2000  # no relaxation ran to max_steps
+
+
+def test_frames_at_chosen_increments():
+    """frame_every keeps the first accepted state at or past each multiple of φ, with its
+    contacts; nothing extra without it."""
+    run = sesp.pack(DISKS, [10, 10], seed=2, progress=False, frame_every=0.1)
+    chosen = sorted(k for k in run.frames if k.startswith("phi="))
+    phis = run.table["phi"].to_list()
+    for k, target in zip(chosen, [0.2, 0.3, 0.4, 0.5, 0.6, 0.7], strict=False):
+        phi = run.frames[k].packing_fraction
+        # at or past the multiple, and no accepted increment between the two
+        assert phi >= target - 1e-9 and not any(target - 1e-9 <= p < phi - 1e-9 for p in phis)
+        assert k in run.contacts
+    assert len(chosen) >= 6
+    plain = sesp.pack(DISKS, [10, 10], seed=2, progress=False)
+    assert not any(k.startswith("phi=") for k in plain.frames)
+    assert plain.table.equals(run.table.with_columns(plain.table["seconds"]))
+    with pytest.raises(sesp.ParameterError, match="frame_every"):
+        sesp.pack(DISKS, [10, 10], frame_every=1.5)

@@ -130,6 +130,7 @@ def pack(
     dt_factor: float,
     stall_window: int,
     rigidity: bool = True,
+    frame_every: float = 0.0,
     progress: Callable[[int, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity(

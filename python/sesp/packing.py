@@ -56,7 +56,8 @@ class PackingRun:
             or not at all (NaN).
         rlp_method: how ``rlp`` was found ("spanning rigid cluster").
         frames: Configurations by label: ``"start"``, ``"onset"``, ``"rlp"``, ``"rcp"`` (when
-            reached) and ``"last"``.
+            reached), ``"last"``, and with ``frame_every`` one ``"phi=0.3000"`` per
+            multiple passed (the first accepted state at or past it).
         contacts: per frame label, a Polars table of its contact points (i, j, point,
             normal, depth, branch vector).
         parameters: what was run.
@@ -76,13 +77,8 @@ class PackingRun:
         self.rlp_method = "spanning rigid cluster"
         self.frames: dict[str, Configuration] = {"start": start}
         self.contacts: dict[str, pl.DataFrame] = {}
-        for label, key in (
-            ("onset", "onset"),
-            ("rlp", "rlp"),
-            ("rcp", "rcp"),
-            ("last", "last"),
-        ):
-            f = raw[key]
+        chosen = [(f"phi={f['phi']:.4f}", f) for f in raw.get("frames", [])]
+        for label, f in [(k, raw[k]) for k in ("onset", "rlp", "rcp", "last")] + chosen:
             if f is None:
                 continue
             prov = dict(parameters, method="pack", frame=label, phi=f["phi"])
@@ -180,6 +176,7 @@ def pack(
     dt_factor: float = 1.0,
     stall_window: int = 2000,
     rigidity: bool = True,
+    frame_every: float | None = None,
     progress=None,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
@@ -215,6 +212,9 @@ def pack(
         rigidity: run the pebble game on every relaxed state and locate RLP (False:
             ``rlp`` is NaN and ``rigid_fraction`` NaN; only the pressure onset and RCP
             are located, and the game's cost is saved).
+        frame_every: keep a frame (and its contacts) of the first accepted state at or
+            past every multiple of this packing fraction, e.g. 0.05 (None: only start,
+            the transitions and the last state).
         progress: None (a bar for runs of 200+ particles), True/False, or a callable.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
@@ -257,6 +257,12 @@ def pack(
     stall = _convert.count("stall_window", stall_window, minimum=0)
     if not isinstance(rigidity, bool):
         raise ParameterError(f"rigidity = {rigidity!r} must be True or False")
+    if frame_every is not None:
+        frame_every = _convert.real("frame_every", frame_every)
+        if not 0 < frame_every < 1:
+            raise ParameterError(
+                f"frame_every = {frame_every!r} is out of range: 0 < frame_every < 1 (or None)"
+            )
     area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
     side = math.sqrt(area / phi_start)
     start = disperse(
@@ -285,6 +291,7 @@ def pack(
         "dt_factor": dt_factor,
         "stall_window": stall,
         "rigidity": rigidity,
+        "frame_every": frame_every,
         "sesp_version": _sesp.__version__,
     }
     t0 = time.perf_counter()
@@ -309,6 +316,7 @@ def pack(
             float(dt_factor),
             stall,
             rigidity,
+            float(frame_every or 0.0),
             cb,
         )
     parameters["seconds"] = time.perf_counter() - t0

@@ -733,7 +733,7 @@ fn frame_dict<'py>(
 /// onset / rlp / rcp / last frames, `interrupted`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, progress=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -756,6 +756,7 @@ fn pack<'py>(
     dt_factor: f64,
     stall_window: u64,
     rigidity: bool,
+    frame_every: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
@@ -793,6 +794,7 @@ fn pack<'py>(
         phi_max,
         search_tolerance,
         rigidity,
+        frame_every,
     };
     let (result, failure) = watched_keep(py, progress, move |m| {
         sesp_core::dynamics::pack(&owned, &species, p, bx, &spec, m)
@@ -833,6 +835,12 @@ fn pack<'py>(
         r.rcp.as_ref().map(|f| frame_dict(py, f)).transpose()?,
     )?;
     d.set_item("last", frame_dict(py, &r.last)?)?;
+    let kept: Vec<Bound<'py, PyDict>> = r
+        .frames
+        .iter()
+        .map(|f| frame_dict(py, f))
+        .collect::<PyResult<_>>()?;
+    d.set_item("frames", kept)?;
     d.set_item("interrupted", r.interrupted)?;
     d.set_item("box_limited", r.box_limited)?;
     d.set_item("failure", failure.map(|e| e.into_value(py)))?;

@@ -50,6 +50,9 @@ pub struct PackSpec {
     /// rows carry no rigidity, `rlp` stays None; the game is the costliest
     /// observable of a row after the relaxation).
     pub rigidity: bool,
+    /// Keep a frame of the first accepted state at or past every multiple of this
+    /// packing fraction (0: none beyond start, transitions and last).
+    pub frame_every: f64,
 }
 
 /// One increment's observables.
@@ -115,6 +118,8 @@ pub struct Packing {
     pub rcp: Option<Frame>,
     /// The last accepted state.
     pub last: Frame,
+    /// States kept by [`PackSpec::frame_every`], in order of φ.
+    pub frames: Vec<Frame>,
     /// Whether the monitor stopped the run.
     pub interrupted: bool,
     /// Whether the run stopped because the box became smaller than twice the widest
@@ -216,6 +221,13 @@ pub fn pack(
             return Err(SespError::invalid(name, v, format!("0 < {name} < 1")));
         }
     }
+    if !(spec.frame_every.is_finite() && (0.0..1.0).contains(&spec.frame_every)) {
+        return Err(SespError::invalid(
+            "frame_every",
+            spec.frame_every,
+            "0 (off) or 0 < frame_every < 1",
+        ));
+    }
     if !(spec.rcp_overlap.is_finite() && spec.rcp_overlap > 0.0) {
         return Err(SespError::invalid(
             "rcp_overlap",
@@ -289,6 +301,14 @@ pub fn pack(
     let mut rcp: Option<Frame> = None;
     let mut step = spec.phi_step;
     let mut interrupted = false;
+    let mut frames: Vec<Frame> = Vec::new();
+    // index of the last multiple of frame_every a kept frame reached
+    let multiple = |phi: f64| (phi / spec.frame_every + 1e-9).floor() as i64;
+    let mut kept = if spec.frame_every > 0.0 {
+        multiple(phi)
+    } else {
+        i64::MAX
+    };
     if rows[0].jammed {
         onset = Some(last.clone());
     }
@@ -341,6 +361,10 @@ pub fn pack(
             rlp = Some(last.clone());
             step = spec.phi_step;
         }
+        if kept != i64::MAX && multiple(phi) > kept {
+            kept = multiple(phi);
+            frames.push(last.clone());
+        }
         rows.push(r);
         if !monitor.update(rows.len() as u64, 0, phi) {
             interrupted = true;
@@ -353,6 +377,7 @@ pub fn pack(
         rlp,
         rcp,
         last,
+        frames,
         interrupted,
         box_limited,
     })
