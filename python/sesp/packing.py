@@ -148,11 +148,16 @@ class PackingRun:
             f"{self.table['seconds'].sum():.1f} s; last φ = {last['phi']:.4f}"
         )
 
-    def _z_at(self, phi: float) -> float:
+    def value_at(self, phi: float, column: str = "z_nonrattler") -> float:
+        """``column`` of the table's row at packing fraction ``phi`` (e.g. ``run.rlp``);
+        NaN where ``phi`` is NaN or no row has it."""
         if math.isnan(phi):
             return math.nan
         t = self.table.filter((pl.col("phi") - phi).abs() < 1e-12)
-        return float(t["z_nonrattler"][0]) if len(t) else math.nan
+        return float(t[column][0]) if len(t) else math.nan
+
+    def _z_at(self, phi: float) -> float:
+        return self.value_at(phi, "z_nonrattler")
 
     def __repr__(self) -> str:
         return f"<PackingRun {self.summary()}>"

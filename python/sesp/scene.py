@@ -13,6 +13,7 @@ Scenes round-trip through TOML (:meth:`Scene.to_toml`, :meth:`Scene.from_toml`),
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -264,7 +265,7 @@ class Scene:
             phi = self.knob("phi_start")
             side = math.sqrt(area / phi)
             if side < 4 * reach:
-                need = math.ceil(len(self.counts) and sum(self.counts) * (4 * reach / side) ** 2)
+                need = math.ceil(sum(self.counts) * (4 * reach / side) ** 2)
                 out.append(
                     f"counts = {self.counts}: the box at φ = {phi:g} is {side:.3g} wide, less "
                     f"than 4 bounding radii ({4 * reach:.3g}); a body would meet its own "
@@ -499,17 +500,14 @@ def run(scene: Scene | str | Path, progress=False) -> SceneResult:
     return res
 
 
+@contextlib.contextmanager
 def _timed(res: SceneResult, stage: str, replica: int):
-    class _T:
-        def __enter__(self_):
-            self_.t0 = time.perf_counter()
-            return self_
-
-        def __exit__(self_, *exc):
-            res.stages.append((stage, replica, time.perf_counter() - self_.t0))
-            return False
-
-    return _T()
+    """Records the seconds of the enclosed stage in ``res.stages``."""
+    t0 = time.perf_counter()
+    try:
+        yield
+    finally:
+        res.stages.append((stage, replica, time.perf_counter() - t0))
 
 
 def _add(res: SceneResult, name: str, table: pl.DataFrame, replica: int, **cols):
@@ -620,8 +618,8 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
         if "coordination" in obs:
             for label in ("onset", "rlp", "rcp") if want_rig else ("onset", "rcp"):
                 phi = getattr(run_, label)
-                values[f"z_{label}"] = _column_at(table, phi, "z")
-                values[f"z_nr_{label}"] = _column_at(table, phi, "z_nonrattler")
+                values[f"z_{label}"] = run_.value_at(phi, "z")
+                values[f"z_nr_{label}"] = run_.value_at(phi, "z_nonrattler")
         if "rigidity" in obs:
             with _timed(res, "rigidity", k):
                 label = "rlp" if "rlp" in run_.contacts else "onset"
@@ -653,14 +651,6 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
     res.values.append(values)
     res.frames.append(frames)
     res._parts.setdefault("values", []).append(pl.DataFrame([values]))
-
-
-def _column_at(table: pl.DataFrame, phi: float, column: str) -> float:
-    """``column`` of the row at packing fraction ``phi`` (NaN where phi is NaN)."""
-    if math.isnan(phi):
-        return math.nan
-    t = table.filter((pl.col("phi") - phi).abs() < 1e-12)
-    return float(t[column][0]) if len(t) else math.nan
 
 
 def _shape_columns(s: Shape) -> dict:

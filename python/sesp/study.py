@@ -450,38 +450,40 @@ def _monotone(xs, ys, sign):
     return bool(np.all(sign * d > 0))
 
 
+def _trends(crit, claim, group, groups, along, sign, name) -> list[dict]:
+    """One verdict per critical fraction: within each of ``groups`` (values of column
+    ``group``), is it strictly monotone along ``along`` in direction ``sign``?"""
+    out = []
+    for col, frac in (("rlp", "φ_RLP"), ("onset", "φ_onset"), ("rcp", "φ_RCP")):
+        rows = []
+        for g in groups:
+            t = crit.filter(pl.col(group) == g)
+            m = _monotone(t[along].to_list(), t[col].to_list(), sign)
+            if m is not None:
+                rows.append((g, m))
+        out.append(
+            _verdict(f"{frac} {claim}", rows, lambda r: f"{name(r[0])}: {'yes' if r[1] else 'no'}")
+        )
+    return out
+
+
 def _findings(tables) -> list[dict]:
     out = []
     crit = tables.get("critical_fractions")
     if crit is not None:
-        for col, name in (("rlp", "φ_RLP"), ("onset", "φ_onset"), ("rcp", "φ_RCP")):
-            rows = []
-            for (n,), t in crit.group_by(["n"], maintain_order=True):
-                m = _monotone(t["psi"].to_list(), t[col].to_list(), +1)
-                if m is not None:
-                    rows.append((n, m))
-            out.append(
-                _verdict(
-                    f"{name} increases with aperture ψ",
-                    rows,
-                    lambda r: f"n={r[0]:g}: {'yes' if r[1] else 'no'}",
-                )
-            )
+        ns = sorted(set(crit["n"].to_list()))
         psis = sorted(set(crit["psi"].to_list()))
-        for col, name in (("rlp", "φ_RLP"), ("onset", "φ_onset"), ("rcp", "φ_RCP")):
-            rows = []
-            for psi in psis[:-1] if len(psis) > 1 else psis:
-                t = crit.filter(pl.col("psi") == psi)
-                m = _monotone(t["n"].to_list(), t[col].to_list(), -1)
-                if m is not None:
-                    rows.append((psi, m))
-            out.append(
-                _verdict(
-                    f"{name} decreases with corner sharpness n (all but the most open ψ)",
-                    rows,
-                    lambda r: f"ψ={r[0] / math.pi:g}π: {'yes' if r[1] else 'no'}",
-                )
-            )
+        out += _trends(crit, "increases with aperture ψ", "n", ns, "psi", +1, lambda n: f"n={n:g}")
+        # all but the most open aperture (the paper's exception)
+        out += _trends(
+            crit,
+            "decreases with corner sharpness n (all but the most open ψ)",
+            "psi",
+            psis[:-1] if len(psis) > 1 else psis,
+            "n",
+            -1,
+            lambda psi: f"ψ={psi / math.pi:g}π",
+        )
     rcm = tables.get("rcm")
     if rcm is not None:
         rows = []

@@ -157,18 +157,11 @@ fn row(
 ) -> Result<Row> {
     let n = sys.species.len() as f64;
     let area = sys.pbox.lx * sys.pbox.ly;
-    let rat = rattlers(sys.shapes, sys.species, &out.network);
-    let kept = rat.iter().filter(|&&r| !r).count();
-    let inner = out
-        .network
-        .iter()
-        .filter(|c| !rat[c.i as usize] && !rat[c.j as usize])
-        .count();
-    let pressure = out.forces.virial / (2.0 * area);
-    let pairs: Vec<(u32, u32, [f64; 2])> =
-        out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
-    // the game only where a rigid cluster can exist: some body outside the rattlers
-    let rig = if kept > 0 && spec.rigidity {
+    // With rigidity on, the network analysis removes the rattlers (the same rule) on
+    // its way to the game; without it, they are counted here.
+    let analysis = if spec.rigidity {
+        let pairs: Vec<(u32, u32, [f64; 2])> =
+            out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
         Some(crate::rigidity::analyse(
             &disk_flags(sys.shapes, sys.species),
             &pairs,
@@ -177,6 +170,19 @@ fn row(
     } else {
         None
     };
+    let rat = match &analysis {
+        Some(a) => a.rattler.clone(),
+        None => rattlers(sys.shapes, sys.species, &out.network),
+    };
+    let kept = rat.iter().filter(|&&r| !r).count();
+    let inner = out
+        .network
+        .iter()
+        .filter(|c| !rat[c.i as usize] && !rat[c.j as usize])
+        .count();
+    let pressure = out.forces.virial / (2.0 * area);
+    // rigid clusters only where one can exist: some body outside the rattlers
+    let rig = analysis.filter(|_| kept > 0);
     Ok(Row {
         phi,
         density: n / area,
