@@ -36,6 +36,10 @@ class Shape:
     def __init__(self, native: _sesp.NativeShape):
         self._native = native
 
+    def __reduce__(self):
+        # pickled by its constructor's parameters (results travel to and from workers)
+        return (Shape.from_dict, (self.to_dict(),))
+
     @classmethod
     def sesp(
         cls,
@@ -52,11 +56,13 @@ class Shape:
             n: superellipse exponent on x (> 0); n=2 is a circle, large n a square.
             psi: opening aperture, a polar angle in [0, 2*pi) centred on +x (radians,
                 or a string such as ``"180deg"``); 0 is a closed ring.
-            thickness: full thickness of the particle (> 0), in curve half-widths.
+            thickness: full thickness of the particle, in curve half-widths,
+                1e-9 <= thickness <= 2 (beyond, the tube is wider than the curve).
             m: exponent on y (defaults to n).
-            aspect: A, the curve's half-extent along x (the one along y is 1).
+            aspect: A, the curve's half-extent along x (the one along y is 1),
+                1e-3 <= aspect <= 1e3.
             tolerance: largest distance of the sampled centre line from the exact
-                curve (default :data:`DEFAULT_TOLERANCE`).
+                curve (default :data:`DEFAULT_TOLERANCE`), at least 1e-7.
         """
         native = _sesp.NativeShape.sesp(
             _convert.real("n", n),

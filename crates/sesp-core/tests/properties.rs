@@ -1,7 +1,9 @@
 //! Property tests (proptest): no panic and finite answers over the valid parameter
-//! space; overlap symmetric in the two bodies and invariant under rigid motions.
+//! space; overlap symmetric in the two bodies and invariant under rigid motions; the
+//! overdamped relaxation's energy never rises.
 
 use proptest::prelude::*;
+use sesp_core::dynamics::{relax, RelaxSpec, Relaxer, System};
 use sesp_core::geometry::{contacts, distance, overlaps, PeriodicBox, Pose, Shape};
 use std::f64::consts::TAU;
 
@@ -46,5 +48,45 @@ proptest! {
         let shifted = Pose::new(pb.x + i as f64 * bx.lx, pb.y + j as f64 * bx.ly, pb.angle);
         let d1 = distance(&a, &pa, &a, &shifted, Some(&bx)).unwrap();
         prop_assert!((d0 - d1).abs() < 1e-9);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Overdamped relaxation accepts a step only if the energy does not rise: the energy
+    /// after s steps is non-increasing in s, from any overlapping start.
+    #[test]
+    fn overdamped_energy_is_monotone(
+        a in shape(),
+        poses in proptest::collection::vec((0.0f64..4.0, 0.0f64..4.0, 0.0f64..TAU), 6),
+    ) {
+        let shapes = [a];
+        let species = vec![0u32; poses.len()];
+        let start: Vec<Pose> = poses.iter().map(|&(x, y, t)| Pose::new(x, y, t)).collect();
+        let mut last = f64::INFINITY;
+        for max_steps in [0u64, 1, 3, 10, 30, 100] {
+            let mut sys = System {
+                shapes: &shapes,
+                species: &species,
+                poses: start.clone(),
+                pbox: PeriodicBox::new(8.0, 8.0).unwrap(),
+            };
+            let spec = RelaxSpec {
+                stiffness: 1.0,
+                tolerance: 1e-4,
+                max_steps,
+                max_move: 0.05,
+                rest_depth: 1e-9,
+                rest_pressure: 0.0,
+                dt_factor: 1.0,
+                stall_window: 0,
+                relaxer: Relaxer::Overdamped,
+            };
+            let e = relax(&mut sys, &spec).unwrap().forces.energy;
+            prop_assert!(e.is_finite() && e >= 0.0);
+            prop_assert!(e <= last * (1.0 + 1e-12) + 1e-300, "{} steps: {} > {}", max_steps, e, last);
+            last = e;
+        }
     }
 }

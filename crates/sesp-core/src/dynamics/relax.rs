@@ -468,6 +468,49 @@ mod tests {
     }
 
     #[test]
+    fn a_time_step_at_the_stability_bound_still_relaxes() {
+        // dt_factor 1/0.74 is the Gershgorin bound itself, 3 is past it: FIRE's
+        // restarts (power < 0 halves dt) must keep the relaxation finite and bring it to
+        // rest, from deep overlaps (a pile) and from a dense disordered state (φ ≈ 0.9)
+        let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+        for dt_factor in [1.0 / 0.74, 3.0] {
+            let pile: Vec<Pose> = (0..30)
+                .map(|k| {
+                    Pose::new(
+                        1.0 + 0.05 * (k % 6) as f64,
+                        1.0 + 0.07 * (k / 6) as f64,
+                        0.0,
+                    )
+                })
+                .collect();
+            let dense: Vec<Pose> = (0..36)
+                .map(|k| {
+                    let j = (k * 7919 % 36) as f64 * 0.013;
+                    Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
+                })
+                .collect();
+            for (poses, side) in [(pile, 12.0), (dense, 6.3)] {
+                let species: Vec<u32> = (0..poses.len() as u32).map(|k| k % 2).collect();
+                let mut sys = System {
+                    shapes: &shapes,
+                    species: &species,
+                    poses,
+                    pbox: PeriodicBox::new(side, side).unwrap(),
+                };
+                let spec = RelaxSpec {
+                    dt_factor,
+                    rest_depth: 0.0,
+                    ..spec(Relaxer::Fire)
+                };
+                let out = relax(&mut sys, &spec).unwrap();
+                assert!(sys.poses.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
+                assert!(out.forces.energy.is_finite());
+                assert!(out.converged, "{dt_factor} {side}: {} steps", out.steps);
+            }
+        }
+    }
+
+    #[test]
     fn crossing_semicircles_separate() {
         let shapes = [Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-3)).unwrap()];
         let species = vec![0u32; 2];

@@ -44,6 +44,24 @@ pub struct PeriodicBox {
     pub ly: f64,
 }
 
+/// `x` minus the nearest multiple of `l`. Beyond |x| ≈ 2^52 l the product l·round(x/l)
+/// rounds by more than l and the image would be garbage (found by fuzzing at 1e190):
+/// there the exact `rem_euclid` takes over, so the image stays within the box.
+#[inline]
+fn wrap_side(x: f64, l: f64) -> f64 {
+    let w = x - l * (x / l).round();
+    if w.abs() <= l {
+        w
+    } else {
+        let r = x.rem_euclid(l);
+        if r > 0.5 * l {
+            r - l
+        } else {
+            r
+        }
+    }
+}
+
 impl PeriodicBox {
     /// A box with finite positive sides.
     pub fn new(lx: f64, ly: f64) -> Result<Self> {
@@ -62,10 +80,7 @@ impl PeriodicBox {
     /// The minimum image of a displacement.
     #[inline]
     pub fn wrap(&self, d: [f64; 2]) -> [f64; 2] {
-        [
-            d[0] - self.lx * (d[0] / self.lx).round(),
-            d[1] - self.ly * (d[1] / self.ly).round(),
-        ]
+        [wrap_side(d[0], self.lx), wrap_side(d[1], self.ly)]
     }
 
     /// Errors unless only one periodic image of `b` can reach `a`: each side must be at

@@ -74,16 +74,38 @@ impl Shape {
         let n = positive("n", n)?;
         let m = positive("m", m.unwrap_or(n))?;
         let aspect = positive("aspect", aspect)?;
+        if !(1e-3..=1e3).contains(&aspect) {
+            // beyond, the curve is a rod or a slit; its area overflowed at 1e165 (fuzzing)
+            return Err(SespError::invalid(
+                "aspect",
+                aspect,
+                "1e-3 <= aspect <= 1e3 (a longer curve is a rod: use Shape.rod)",
+            ));
+        }
         if !(psi.is_finite() && (0.0..TAU).contains(&psi)) {
             return Err(SespError::invalid("psi", psi, "0 <= psi < 2*pi (radians)"));
         }
         let thickness = positive("thickness", thickness)?;
+        if !(1e-9..=2.0).contains(&thickness) {
+            // depths of 1e-9 against coordinates of order 1 keep 7 digits; below, the
+            // area and every overlap depth drown in rounding (fuzzing found t = 1e-308).
+            // Beyond 2 the tube is wider than the curve (a ring's hole is gone): a blob,
+            // whose exact union costs ~ t·V² (fuzzing found t = 1e174 overflowing).
+            return Err(SespError::invalid(
+                "thickness",
+                thickness,
+                "1e-9 <= thickness <= 2 (in units of the curve's half-width)",
+            ));
+        }
         let tolerance = positive("tolerance", tolerance.unwrap_or(DEFAULT_TOLERANCE))?;
-        if tolerance < 1e-9 {
+        if tolerance < 1e-7 {
+            // 1e-7 already puts 8192 vertices on a ring (0.7 s to build at t = 0.1, 25 s
+            // at t = 2: the exact union costs ~ t·V²); the errors it controls stop
+            // falling near 1e-6 (docs/accuracy_shape.md)
             return Err(SespError::invalid(
                 "tolerance",
                 tolerance,
-                "1e-9 <= tolerance (finer sampling exhausts double precision)",
+                "1e-7 <= tolerance (finer sampling costs minutes and gains nothing)",
             ));
         }
         let curve = Superellipse { n, m, aspect };

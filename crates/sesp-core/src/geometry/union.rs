@@ -98,7 +98,7 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
     // Vertex disks, without exact duplicates (two identical circles would both claim the
     // same boundary).
     let mut seen: Vec<P> = vertices.to_vec();
-    seen.sort_by(|p, q| p.partial_cmp(q).expect("finite"));
+    seen.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
     seen.dedup();
     for &c in &seen {
         prims.push(Prim::Disk { c, r: radius });
@@ -295,7 +295,7 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
             if angles.is_empty() {
                 return prim.contains(at(0.0));
             }
-            angles.sort_by(|x, y| x.partial_cmp(y).expect("finite"));
+            angles.sort_by(|x, y| x.total_cmp(y));
             let m = angles.len();
             for k in 0..m {
                 let t0 = angles[k];
@@ -357,7 +357,7 @@ fn push_arc(t0: f64, t1: f64, out: &mut Vec<(f64, f64)>) {
 
 /// The parts of [lo, hi] not covered by the (open) intervals in `cover`.
 fn complement(cover: &mut [(f64, f64)], lo: f64, hi: f64) -> Vec<(f64, f64)> {
-    cover.sort_by(|x, y| x.0.partial_cmp(&y.0).expect("finite"));
+    cover.sort_by(|x, y| x.0.total_cmp(&y.0));
     let mut out = Vec::new();
     let mut cur = lo;
     for &(a, b) in cover.iter() {
@@ -464,7 +464,7 @@ pub fn rings(pieces: &[Piece], max_step: f64) -> Vec<Vec<P>> {
         .enumerate()
         .map(|(i, p)| (p[0][0], i))
         .collect();
-    starts.sort_by(|a, b| a.0.partial_cmp(&b.0).expect("finite"));
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let scale = parts
         .iter()
         .flatten()
