@@ -9,7 +9,7 @@ sequential addition, which returns a :class:`Configuration`; :mod:`sesp.analysis
 :func:`study` runs the paper's whole study.
 """
 
-from . import analysis, errors, plot, rigidity
+from . import analysis, errors, exchange, plot, rigidity
 from ._sesp import __version__, num_threads
 from .configuration import Configuration
 from .dispersion import disperse
@@ -19,7 +19,7 @@ from .packing import PackingRun, pack
 from .pairwise import PairResult, pairwise
 from .scene import Scene, SceneResult, run
 from .shape import DEFAULT_TOLERANCE, Shape
-from .study import study
+from .study import load, study
 
 __all__ = [
     "DEFAULT_TOLERANCE",
@@ -37,6 +37,8 @@ __all__ = [
     "Shape",
     "__version__",
     "analysis",
+    "exchange",
+    "load",
     "contacts",
     "disperse",
     "distance",

@@ -349,7 +349,31 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--replicas", type=int, default=None, help="packing replicas per shape")
     st.add_argument("--seed", type=int, default=0)
     st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.add_argument(
+        "--fresh", action="store_true", help="redo every task (default: reuse finished ones)"
+    )
+    st.add_argument(
+        "--workers", type=int, default=None, help="run the tasks on a local Dask cluster of N"
+    )
+    st.add_argument(
+        "--scheduler", default=None, help="run the tasks on this Dask scheduler (tcp://host:port)"
+    )
     st.set_defaults(func=_study)
+
+    b = sub.add_parser("bench", help="measurements of sesp itself")
+    bsub = b.add_subparsers(dest="bench", required=True)
+    ba = bsub.add_parser(
+        "accuracy",
+        help="what accuracy costs in time: every knob's error vs seconds, and the presets",
+        description="Measure the error of every accuracy knob's quantity against an "
+        "analytic or converged reference and the seconds it took; run the presets; write "
+        "accuracy.md, accuracy.png and accuracy.parquet (about 20 min on 2 cores; "
+        "--quick: under 5).",
+    )
+    ba.add_argument("--quick", action="store_true", help="smaller measurements (≤ 5 min)")
+    ba.add_argument("--out", default="docs", help="output folder (default: docs)")
+    ba.add_argument("--quiet", action="store_true", help="no progress bar")
+    ba.set_defaults(func=_bench_accuracy)
     return p
 
 
@@ -368,14 +392,36 @@ def _study(args: argparse.Namespace) -> int:
     from .study import study
 
     grid = {} if args.replicas is None else {"replicas": args.replicas}
-    r = study(args.out, quick=args.quick, grid=grid, seed=args.seed, progress=not args.quiet)
+    r = study(
+        args.out,
+        quick=args.quick,
+        grid=grid,
+        seed=args.seed,
+        progress=not args.quiet,
+        resume=not args.fresh,
+        workers=args.workers,
+        scheduler=args.scheduler,
+    )
     for f in r["findings"]:
         print(f"- {f['claim']}: {f['verdict']}")
     print(
         f"wrote {Path(args.out) / 'index.md'} and index.html, {len(r['tables'])} tables, "
-        f"{len(r['figures'])} figures in {r['meta']['seconds']:.0f} s"
+        f"{len(r['figures'])} figures in {r['meta']['seconds']:.0f} s "
+        f"({r['meta']['tasks'] - r['meta']['tasks_reused']} tasks run "
+        f"{r['meta']['executor']}, {r['meta']['tasks_reused']} reused)"
     )
     return 0
+
+
+def _bench_accuracy(args: argparse.Namespace) -> int:
+    from .accuracy import report
+
+    r = report(args.out, scale="quick" if args.quick else "full", progress=not args.quiet)
+    print(
+        f"wrote {Path(args.out) / 'accuracy.md'}, accuracy.png, accuracy.parquet "
+        f"({len(r['rows'])} points) in {r['seconds']:.0f} s"
+    )
+    return 130 if r["interrupted"] else 0
 
 
 def main(argv: list[str] | None = None) -> int:

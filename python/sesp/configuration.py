@@ -148,6 +148,20 @@ class Configuration:
         shapes = [Shape.from_dict(d) for d in m["shapes"]]
         return cls(poses, shapes, tuple(m["box"]), t["species"].to_numpy(), m["provenance"])
 
+    def write_gsd(self, path: str | Path) -> Path:
+        """Writes a one-frame GSD file (OVITO, freud, HOOMD-blue read it; see
+        :mod:`sesp.exchange`); :meth:`read_gsd` restores this configuration exactly."""
+        from .exchange import write_gsd
+
+        return write_gsd(path, self)
+
+    @classmethod
+    def read_gsd(cls, path: str | Path, frame: int = -1) -> Configuration:
+        """The configuration of ``frame`` (default the last) of a GSD file sesp wrote."""
+        from .exchange import read_gsd
+
+        return read_gsd(path, frame)
+
     # -- drawing ----------------------------------------------------------------------
 
     def plot(self, ax=None, color_by: str = "auto", images: bool = True, **kwargs):

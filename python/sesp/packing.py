@@ -117,6 +117,19 @@ class PackingRun:
             )
         return analyse(self.frames[label], self.contacts[label])
 
+    def write_gsd(self, path: str | Path) -> Path:
+        """Writes every frame as a GSD trajectory in order of packing fraction (start,
+        chosen increments, onset, RLP, RCP; each frame's provenance has its ``label``),
+        for OVITO or freud; :func:`sesp.exchange.read_gsd` (``frame=None``) reads them."""
+        from .exchange import write_gsd
+
+        order = sorted(self.frames.items(), key=lambda kv: kv[1].packing_fraction)
+        confs = [
+            Configuration(c.poses, c.shapes, c.box, c.species, c.provenance | {"label": k})
+            for k, c in order
+        ]
+        return write_gsd(path, confs)
+
     def write_parquet(self, path: str | Path) -> Path:
         """Writes the table with the parameters, rlp, rcp and the frames (as JSON) in
         the file metadata under ``sesp``."""

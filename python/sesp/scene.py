@@ -70,18 +70,23 @@ _WHY = {
 
 #: accuracy presets (issue #9 measures their error and cost: docs/accuracy*.md)
 PRESETS = {
+    # Derived from docs/accuracy.md (`sesp bench accuracy`), whose targets are errors of
+    # about 1e-2 (fast), 3e-3 (default) and 1e-3 (publication) in each quantity: the
+    # RSA deficit falls only as F^(-1/3) (1e-3 needs 1e7 failures in a 25 x 25 box,
+    # 2.8 s); on semicircles search_tolerance 1e-2 was both worse (Δφ_J 0.012) and 1.7x
+    # slower than 1e-3, and dt_factor 1.5 as accurate as 1.0 and 1.3x faster.
     "fast": {
         "samples": 100_000,
-        "max_failures": 10_000,
+        "max_failures": 100_000,
         "phi_step": 0.04,
         "precision": 4e-3,
         "tolerance": 1e-3,
-        "search_tolerance": 1e-2,
-        "dt_factor": 1.0,
+        "search_tolerance": 1e-3,
+        "dt_factor": 1.5,
     },
     "default": {
         "samples": 1_000_000,
-        "max_failures": 100_000,
+        "max_failures": 1_000_000,
         "phi_step": 0.02,
         "precision": 1e-3,
         "tolerance": 1e-4,
@@ -90,7 +95,7 @@ PRESETS = {
     },
     "publication": {
         "samples": 10_000_000,
-        "max_failures": 1_000_000,
+        "max_failures": 10_000_000,
         "phi_step": 0.01,
         "precision": 2.5e-4,
         "tolerance": 1e-5,
@@ -492,11 +497,43 @@ def run(scene: Scene | str | Path, progress=False) -> SceneResult:
     if not isinstance(scene, Scene):
         scene = Scene.from_toml(scene)
     scene.validate()
+    return merge([_run_replica(scene, k, progress) for k in range(scene.replicas)])
+
+
+def run_replica(scene: Scene, replica: int, progress=False) -> SceneResult:
+    """Replica ``replica`` of ``scene`` alone (seed ``scene.seed + replica``): one task of
+    a sweep. :func:`merge` of every replica in order is :func:`run`'s result, bit for
+    bit."""
+    scene.validate()
+    if not (isinstance(replica, int) and 0 <= replica < scene.replicas):
+        raise ParameterError(
+            f"replica = {replica!r} is out of range: 0 <= replica < {scene.replicas}"
+        )
+    return _run_replica(scene, replica, progress)
+
+
+def _run_replica(scene: Scene, k: int, progress) -> SceneResult:
     res = SceneResult(scene)
-    for k in range(scene.replicas):
-        _replica(scene, k, res, progress)
+    _replica(scene, k, res, progress)
     for name, parts in res._parts.items():
         res.tables[name] = pl.concat(parts, how="diagonal_relaxed")
+    return res
+
+
+def merge(parts: list[SceneResult]) -> SceneResult:
+    """One scene's replica results (from :func:`run_replica`), in order, as one."""
+    if not parts or any(p.scene != parts[0].scene for p in parts):
+        raise ParameterError("parts must be a non-empty list of results of one scene")
+    res = SceneResult(parts[0].scene)
+    for p in parts:
+        res.values += p.values
+        res.frames += p.frames
+        res.runs += p.runs
+        res.stages += p.stages
+        for name, tables in p._parts.items():
+            res._parts.setdefault(name, []).extend(tables)
+    for name, tables in res._parts.items():
+        res.tables[name] = pl.concat(tables, how="diagonal_relaxed")
     return res
 
 

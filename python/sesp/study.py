@@ -11,10 +11,14 @@ paper's qualitative findings against this data.
 
 from __future__ import annotations
 
+import hashlib
 import html
 import json
 import math
+import os
+import pickle
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -22,8 +26,8 @@ import numpy as np
 import polars as pl
 
 from . import _sesp
-from .errors import Interrupted
-from .scene import Scene, run
+from .errors import Interrupted, ParameterError
+from .scene import Scene, merge, run_replica
 from .shape import Shape
 
 FULL = {
@@ -109,51 +113,154 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
     return out
 
 
+def task_key(scene: Scene, replica: int) -> str:
+    """The file name (without suffix) of one task's result: a hash of the sesp version,
+    the replica and the scene (shapes, knobs, seed), so a changed scene is a new task."""
+    text = f"sesp {_sesp.__version__}\nreplica {replica}\n{scene.to_toml()}"
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def run_task(scene: Scene, replica: int, path: str) -> str:
+    """Runs one scene replica and writes its result to ``path`` atomically (a temporary
+    file in the same folder, synced, then renamed): a killed task leaves no result, never
+    a partial one. What a worker runs."""
+    res = run_replica(scene, replica)
+    target = Path(path)
+    tmp = target.with_name(f"{target.name}.tmp-{os.getpid()}-{threading.get_ident()}")
+    with open(tmp, "wb") as f:
+        pickle.dump(res, f, protocol=pickle.HIGHEST_PROTOCOL)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, target)
+    return str(target)
+
+
+def _write_parquet(table: pl.DataFrame, path: Path, meta: dict) -> None:
+    """Parquet written atomically: a reader sees the old file or the whole new one."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    table.write_parquet(tmp, metadata={"sesp": json.dumps(meta)})
+    os.replace(tmp, path)
+
+
+def _execute(todo, workers, scheduler, done) -> tuple[bool, str]:
+    """Runs the (scene, replica, path) tasks in-process, on a LocalCluster of ``workers``
+    or on the Dask scheduler at ``scheduler``; ``done(task)`` after each. Returns
+    (interrupted, where they ran)."""
+    if workers is None and scheduler is None:
+        try:
+            for t in todo:
+                run_task(*t)
+                done(t)
+        except (KeyboardInterrupt, Interrupted):
+            return True, "in-process"
+        return False, "in-process"
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        # one task per worker process, rayon threads sharing the cores between them;
+        # the workers inherit the variable when they start
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        old = os.environ.get("RAYON_NUM_THREADS")
+        os.environ["RAYON_NUM_THREADS"] = str(threads)
+        try:
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+        finally:
+            if old is None:
+                os.environ.pop("RAYON_NUM_THREADS", None)
+            else:
+                os.environ["RAYON_NUM_THREADS"] = old
+        client = Client(cluster)
+        where = f"LocalCluster({workers} workers x {threads} threads)"
+    else:
+        client = Client(scheduler)
+        where = f"scheduler {scheduler}"
+    futures = {}
+    try:
+        for t in todo:
+            fut = client.submit(run_task, *t, key=f"sesp-{Path(t[2]).stem}", pure=False)
+            futures[fut] = t
+        for fut in as_completed(list(futures)):
+            fut.result()
+            done(futures[fut])
+    except KeyboardInterrupt:
+        client.cancel(list(futures))
+        return True, where
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return False, where
+
+
 def study(
     out: str | Path = "study-out",
     quick: bool = False,
     grid: dict | None = None,
     seed: int = 0,
     progress: bool = True,
+    resume: bool = True,
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> dict:
     """Runs the study and writes its artefacts into ``out``; returns the tables.
 
     ``quick`` takes the reduced grid :data:`QUICK` (the README's main job, minutes on two
-    cores); ``grid`` overrides any entry of the chosen grid. Ctrl-C stops after the
-    current scene and writes what was finished."""
+    cores); ``grid`` overrides any entry of the chosen grid.
+
+    One task is one scene replica; each writes its result into ``out/tasks/`` under
+    :func:`task_key` as soon as it finishes. With ``resume`` (default) a rerun reuses
+    the finished tasks and runs only the others; ``resume=False`` redoes them all. Tasks
+    run in-process by default, on a Dask ``LocalCluster`` of ``workers`` processes, or
+    on the Dask scheduler at ``scheduler`` (``"tcp://host:port"``; its workers must see
+    ``out``). The tables are the same bits whichever way the tasks ran. Ctrl-C (or a
+    killed process) loses only the tasks in flight; tables are written for the shapes
+    whose scenes had finished, and a rerun completes the rest."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)):
+        raise ParameterError(f"workers = {workers!r} must be a positive integer or None")
+    if workers is not None and workers < 1:
+        raise ParameterError(f"workers = {workers!r} must be a positive integer or None")
+    if workers is not None and scheduler is not None:
+        raise ParameterError("give workers (a local cluster) or scheduler, not both")
     g = dict(QUICK if quick else FULL)
     g.update(grid or {})
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    tasks_dir = out / "tasks"
+    tasks_dir.mkdir(parents=True, exist_ok=True)
+    for f in tasks_dir.glob("*.tmp-*"):  # left by a killed task
+        f.unlink(missing_ok=True)
     plan = scenes(g, seed)
     t_start = time.perf_counter()
-    results: list[tuple[Shape, dict]] = []
-    interrupted = False
-    total = len(plan) * 3
-    done = 0
+    tasks = [
+        (scene, k, str(tasks_dir / f"{task_key(scene, k)}.pkl"))
+        for _, sc in plan
+        for scene in sc
+        for k in range(scene.replicas)
+    ]
+    if not resume:
+        for t in tasks:
+            Path(t[2]).unlink(missing_ok=True)
+    todo = [t for t in tasks if not Path(t[2]).exists()]
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=total, unit="scene", desc="study", file=sys.stderr)
-    for shape, sc in plan:
-        per: dict = {}
-        try:
-            for scene in sc:
-                if bar is not None:
-                    bar.set_postfix_str(scene.name)
-                per[scene.protocol] = run(scene)
-                done += 1
-                if bar is not None:
-                    bar.update(1)
-        except (KeyboardInterrupt, Interrupted):
-            interrupted = True
-        if per:
-            results.append((shape, per))
-        if interrupted:
-            break
-    if bar is not None:
-        bar.close()
+        bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), unit="task", desc="study")
+
+    def done(t) -> None:
+        if bar is not None:
+            bar.set_postfix_str(f"{t[0].name} #{t[1]}")
+            bar.update(1)
+
+    try:
+        interrupted, where = _execute(todo, workers, scheduler, done)
+    finally:
+        if bar is not None:
+            bar.close()
+    results = _assemble(plan, tasks_dir)
+    complete = sum(len(per) for _, per in results) == sum(len(sc) for _, sc in plan)
     tables = _tables(results)
     meta = {
         "sesp_version": _sesp.__version__,
@@ -161,17 +268,42 @@ def study(
         "grid": {k: list(v) if isinstance(v, tuple) else v for k, v in g.items()},
         "quick": quick,
         "seed": seed,
-        "interrupted": interrupted,
+        "interrupted": interrupted or not complete,
+        "executor": where,
+        "tasks": len(tasks),
+        "tasks_reused": len(tasks) - len(todo),
         "seconds": time.perf_counter() - t_start,
         "scenes": [s.to_dict() for _, sc in plan for s in sc],
     }
     for name, t in tables.items():
-        t.write_parquet(out / f"{name}.parquet", metadata={"sesp": json.dumps(meta)})
+        _write_parquet(t, out / f"{name}.parquet", meta)
     figures = _figures(results, tables, out)
     findings = _findings(tables)
     meta["seconds"] = time.perf_counter() - t_start
     _page(out, tables, figures, findings, meta)
     return {"tables": tables, "figures": figures, "findings": findings, "meta": meta}
+
+
+def _assemble(plan, tasks_dir: Path) -> list[tuple[Shape, dict]]:
+    """Per shape, the merged results of its scenes that finished, in plan order; stops
+    at the first shape with an unfinished scene (the figures expect that prefix)."""
+    results = []
+    for shape, sc in plan:
+        per: dict = {}
+        for scene in sc:
+            paths = [tasks_dir / f"{task_key(scene, k)}.pkl" for k in range(scene.replicas)]
+            if not all(p.exists() for p in paths):
+                break
+            parts = []
+            for p in paths:
+                with open(p, "rb") as f:
+                    parts.append(pickle.load(f))
+            per[scene.protocol] = merge(parts)
+        if per:
+            results.append((shape, per))
+        if len(per) < len(sc):
+            break
+    return results
 
 
 def _tables(results) -> dict[str, pl.DataFrame]:
@@ -659,3 +791,15 @@ def _page(out: Path, tables, figures, findings, meta) -> None:
     (out / "index.html").write_text(
         "<!doctype html><meta charset=utf-8><title>sesp study</title>" + "".join(body)
     )
+
+
+def load(study_dir: str | Path) -> dict[str, pl.LazyFrame]:
+    """The tables of a study directory (what :func:`study` wrote) as Polars LazyFrames
+    over its Parquet files, keyed by table name: nothing is read until collected, so a
+    filter or a join runs on the files. Their metadata (``sesp`` key: the grid, versions,
+    seconds) is in ``pl.read_parquet_metadata(path)``."""
+    d = Path(study_dir)
+    files = sorted(d.glob("*.parquet"))
+    if not files:
+        raise ParameterError(f"study_dir = {str(d)!r} holds no Parquet tables")
+    return {f.stem: pl.scan_parquet(f) for f in files}

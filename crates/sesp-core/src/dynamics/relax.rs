@@ -435,25 +435,29 @@ mod tests {
         assert!(!(0..=1000).any(|k| s.update(k, &forces(1.0, 2.0), &r)));
     }
 
+    /// 30 bodies piled in a corner: deep overlaps, some nearly coincident.
+    fn pile() -> Vec<Pose> {
+        (0..30)
+            .map(|k| {
+                Pose::new(
+                    1.0 + 0.05 * (k % 6) as f64,
+                    1.0 + 0.07 * (k / 6) as f64,
+                    0.0,
+                )
+            })
+            .collect()
+    }
+
     #[test]
     fn deep_overlaps_relax_without_blowing_up() {
         // 30 disks piled in a corner of a roomy box: deep overlaps, some coincident-ish
         let shapes = [Shape::disk(0.5).unwrap()];
         let species = vec![0u32; 30];
         for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
-            let poses: Vec<Pose> = (0..30)
-                .map(|k| {
-                    Pose::new(
-                        1.0 + 0.05 * (k % 6) as f64,
-                        1.0 + 0.07 * (k / 6) as f64,
-                        0.0,
-                    )
-                })
-                .collect();
             let mut sys = System {
                 shapes: &shapes,
                 species: &species,
-                poses,
+                poses: pile(),
                 pbox: PeriodicBox::new(12.0, 12.0).unwrap(),
             };
             let out = relax(&mut sys, &spec(relaxer)).unwrap();
@@ -471,25 +475,16 @@ mod tests {
     fn a_time_step_at_the_stability_bound_still_relaxes() {
         // dt_factor 1/0.74 is the Gershgorin bound itself, 3 is past it: FIRE's
         // restarts (power < 0 halves dt) must keep the relaxation finite and bring it to
-        // rest, from deep overlaps (a pile) and from a dense disordered state (φ ≈ 0.9)
+        // rest, from deep overlaps (a pile) and from a dense disordered state (φ ≈ 1)
         let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
         for dt_factor in [1.0 / 0.74, 3.0] {
-            let pile: Vec<Pose> = (0..30)
-                .map(|k| {
-                    Pose::new(
-                        1.0 + 0.05 * (k % 6) as f64,
-                        1.0 + 0.07 * (k / 6) as f64,
-                        0.0,
-                    )
-                })
-                .collect();
             let dense: Vec<Pose> = (0..36)
                 .map(|k| {
                     let j = (k * 7919 % 36) as f64 * 0.013;
                     Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
                 })
                 .collect();
-            for (poses, side) in [(pile, 12.0), (dense, 6.3)] {
+            for (poses, side) in [(pile(), 12.0), (dense, 6.3)] {
                 let species: Vec<u32> = (0..poses.len() as u32).map(|k| k % 2).collect();
                 let mut sys = System {
                     shapes: &shapes,

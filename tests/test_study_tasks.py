@@ -1,0 +1,116 @@
+"""Study tasks: one scene replica each, kept in out/tasks/, resumed, run on Dask; the
+tables are the same bits however the tasks ran or were interrupted."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+
+import polars as pl
+import pytest
+
+import sesp
+from sesp.study import task_key
+
+TINY = {
+    "n": (2.0,),
+    "psi": (math.pi,),
+    "thickness": 0.2,
+    "replicas": 2,
+    "preset": "fast",
+    "pair_samples": 40_000,
+    "dispersion_box": 8.0,
+    "dispersion_failures": 2_000,
+    "phi_cap": 0.3,
+    "rcp_overlap": 0.5,
+}
+
+
+def same_tables(a: dict, b: dict) -> None:
+    """Equal bits, timing columns aside."""
+    assert set(a) == set(b)
+    for name in a:
+        keep = [c for c in a[name].columns if "seconds" not in c]
+        assert a[name].select(keep).equals(b[name].select(keep)), name
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reference")
+    return out, sesp.study(out, grid=TINY, progress=False)
+
+
+def test_every_replica_is_a_task_kept_on_disk(reference):
+    out, r = reference
+    # pairwise and dispersion run once, the packing once per replica
+    assert r["meta"]["tasks"] == 2 + TINY["replicas"] and r["meta"]["tasks_reused"] == 0
+    assert r["meta"]["executor"] == "in-process" and not r["meta"]["interrupted"]
+    files = sorted((out / "tasks").glob("*.pkl"))
+    assert len(files) == r["meta"]["tasks"]
+    assert not list((out / "tasks").glob("*.tmp-*"))
+
+
+def test_a_rerun_reuses_every_task_and_fresh_redoes_them(reference, tmp_path):
+    out, r = reference
+    again = sesp.study(out, grid=TINY, progress=False)
+    assert again["meta"]["tasks_reused"] == again["meta"]["tasks"]
+    same_tables(r["tables"], again["tables"])
+    fresh = sesp.study(tmp_path, grid=TINY, progress=False, resume=False)
+    assert fresh["meta"]["tasks_reused"] == 0
+    same_tables(r["tables"], fresh["tables"])
+
+
+def test_task_keys_follow_the_scene():
+    from sesp.study import scenes
+
+    ((_, (pair, _, _)),) = scenes(TINY, seed=0)
+    ((_, (pair1, _, _)),) = scenes(TINY, seed=1)
+    assert task_key(pair, 0) == task_key(pair, 0) != task_key(pair, 1)
+    assert task_key(pair, 0) != task_key(pair1, 0)
+
+
+@pytest.mark.slow
+def test_a_local_dask_cluster_gives_the_same_bits(reference, tmp_path):
+    pytest.importorskip("dask.distributed")
+    r = sesp.study(tmp_path, grid=TINY, progress=False, workers=2)
+    assert r["meta"]["executor"].startswith("LocalCluster(2 workers")
+    same_tables(reference[1]["tables"], r["tables"])
+
+
+@pytest.mark.slow
+def test_a_killed_study_resumes_to_the_same_tables(reference, tmp_path):
+    code = (
+        "import json, sys, sesp; "
+        "sesp.study(sys.argv[1], grid=json.loads(sys.argv[2]), progress=False)"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path), json.dumps(TINY)])
+    tasks = tmp_path / "tasks"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(tasks.glob("*.pkl"))) < 2:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    finished = list(tasks.glob("*.pkl"))
+    assert 2 <= len(finished) < 2 + TINY["replicas"], "the kill came too late to test"
+    assert not list(tmp_path.glob("*.parquet"))  # tables are written only at the end
+    for f in finished:  # whatever is there is whole
+        with open(f, "rb") as fh:
+            pickle.load(fh)
+    r = sesp.study(tmp_path, grid=TINY, progress=False)
+    assert r["meta"]["tasks_reused"] == len(finished)
+    same_tables(reference[1]["tables"], r["tables"])
+    for name in r["tables"]:
+        pl.read_parquet(tmp_path / f"{name}.parquet")
+
+
+def test_bad_executor_arguments():
+    with pytest.raises(sesp.ParameterError, match="workers"):
+        sesp.study("x", grid=TINY, workers=0)
+    with pytest.raises(sesp.ParameterError, match="not both"):
+        sesp.study("x", grid=TINY, workers=2, scheduler="tcp://localhost:1")
