@@ -114,3 +114,35 @@ def test_bad_executor_arguments():
         sesp.study("x", grid=TINY, workers=0)
     with pytest.raises(sesp.ParameterError, match="not both"):
         sesp.study("x", grid=TINY, workers=2, scheduler="tcp://localhost:1")
+
+
+@pytest.mark.slow
+def test_a_killed_dask_worker_loses_nothing(reference, tmp_path):
+    # a study on an existing scheduler; one worker process is killed with SIGKILL while
+    # tasks run: Dask reruns its task elsewhere (its nanny restarts it), the results are
+    # the same bits
+    distributed = pytest.importorskip("dask.distributed")
+    import threading
+
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        box: dict = {}
+        t = threading.Thread(
+            target=lambda: box.update(
+                r=sesp.study(
+                    tmp_path, grid=TINY, progress=False, scheduler=cluster.scheduler_address
+                )
+            )
+        )
+        t.start()
+        tasks = tmp_path / "tasks"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not list(tasks.glob("*.pkl")):
+            time.sleep(0.05)
+        victim = next(iter(cluster.workers.values()))
+        os.kill(victim.process.pid, signal.SIGKILL)
+        t.join(timeout=300)
+    assert "r" in box, "the study did not finish after a worker was killed"
+    assert box["r"]["meta"]["executor"].startswith("scheduler tcp://")
+    same_tables(reference[1]["tables"], box["r"]["tables"])

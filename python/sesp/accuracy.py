@@ -39,6 +39,7 @@ import polars as pl
 
 from ._sesp import __version__, num_threads
 from .dispersion import disperse
+from .overlap import distance, overlaps
 from .packing import pack
 from .pairwise import pairwise
 from .scene import PRESETS
@@ -60,6 +61,7 @@ ERROR_KIND = {
 #: sizes of each measurement; ``smoke`` exists for the tests
 SCALES = {
     "smoke": dict(
+        near_pairs=5_000,
         preset_cap=32_768,
         area_tols=[1e-2, 1e-3],
         pair_sizes=[32_768, 65_536],
@@ -76,6 +78,7 @@ SCALES = {
         overdamped=False,
     ),
     "quick": dict(
+        near_pairs=50_000,
         preset_cap=10**9,
         area_tols=[1e-2, 1e-3, 1e-4, 1e-5],
         pair_sizes=[32_768, 100_000, 300_000, 1_000_000],
@@ -92,6 +95,7 @@ SCALES = {
         overdamped=True,
     ),
     "full": dict(
+        near_pairs=100_000,
         preset_cap=10**9,
         area_tols=[1e-2, 1e-3, 1e-4, 3e-5, 1e-5, 3e-6],
         pair_sizes=[32_768, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000],
@@ -161,10 +165,20 @@ def _polar_length(n: float, psi: float, points: int = 1_000_000) -> float:
 
 def measure_area(sc) -> list[dict]:
     """Shape tolerance → worst relative area error against the Steiner formula over
-    n ∈ {2, 3, 4}, ψ ∈ {0, π/2, π, 3π/2}, t ∈ {0.05, 0.1}; seconds: a 10⁵-sample
-    pairwise run of n = 2, ψ = π, t = 0.1 at that tolerance (what a user pays)."""
+    n ∈ {2, 3, 4}, ψ ∈ {0, π/2, π, 3π/2}, t ∈ {0.05, 0.1}; seconds: ``near_pairs``
+    overlap tests of n = 2, ψ = π, t = 0.1 pairs within 0.05 of contact (best of 3), the
+    tests a packing's contacts make. (Pairwise Monte Carlo barely notices the tolerance:
+    its placements are mostly decided by the bounding capsules; see the A_ex panel.)"""
     grid = [(n, p, t) for n in (2, 3, 4) for p in (0, 0.5, 1, 1.5) for t in (0.05, 0.1)]
     lengths = {(n, p): _polar_length(n, p * math.pi) for n in (2, 3, 4) for p in (0, 0.5, 1, 1.5)}
+    probe = Shape.sesp(2, math.pi, 0.1, tolerance=1e-4)
+    reach = 2 * probe.bounding_radius
+    rng = np.random.default_rng(0)
+    k = 40 * sc["near_pairs"]
+    poses = np.column_stack(
+        [rng.uniform(-reach, reach, k), rng.uniform(-reach, reach, k), rng.uniform(0, 6.3, k)]
+    )
+    poses = poses[np.abs(distance(probe, (0, 0, 0), probe, poses)) < 0.05][: sc["near_pairs"]]
     rows = []
     for tol in sc["area_tols"]:
         worst = 0.0
@@ -173,7 +187,11 @@ def measure_area(sc) -> list[dict]:
             s = Shape.sesp(n, p * math.pi, t, tolerance=tol)
             worst = max(worst, abs(s.area - exact) / exact)
         s = Shape.sesp(2, math.pi, 0.1, tolerance=tol)
-        sec = pairwise(s, 100_000, seed=0, keep="none", progress=False).seconds
+        sec = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            overlaps(s, (0, 0, 0), s, poses)
+            sec = min(sec, time.perf_counter() - t0)
         rows.append(_row("area", "shape tolerance", f"{tol:g}", worst, 0.0, sec, "n ≤ 4 grid"))
     return rows
 
@@ -260,6 +278,14 @@ def _pack_values(shapes, counts, seed, knobs) -> dict:
     }
 
 
+def _nanmean(xs) -> float:
+    """Mean of the finite values; NaN (quietly) when there is none (e.g. φ_RLP of
+    arcs whose rigid cluster never spanned)."""
+    a = np.asarray(xs, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(a.mean()) if len(a) else math.nan
+
+
 def _paired(runs, ref, quantity):
     d = np.array([a[quantity] - b[quantity] for a, b in zip(runs, ref, strict=True)])
     d = d[np.isfinite(d)]
@@ -335,7 +361,7 @@ def measure_packing(sc, kind: str, presets: dict[str, dict], tick) -> tuple[list
         rs = runs(PACK_DEFAULTS | kn)
         measured[name] = {q: _paired(rs, ref, q) for q in quantities}
         measured[name]["seconds"] = float(np.mean([r["seconds"] for r in rs]))
-    measured["reference"] = {q: float(np.nanmean([r[q] for r in ref])) for q in quantities}
+    measured["reference"] = {q: _nanmean([r[q] for r in ref]) for q in quantities}
     measured["reference"]["seconds"] = float(np.mean([r["seconds"] for r in ref]))
     return rows, measured
 
@@ -470,31 +496,54 @@ def report(out: str | Path = "docs", scale: str = "full", progress: bool = True)
 
 
 def _plot(table: pl.DataFrame, path: Path) -> None:
+    """Row 1: area, A_ex, RSA; then one row per packing case: φ_J, φ_RLP, φ_RCP, z."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 4, figsize=(17, 8))
-    knobs = sorted(set(table["knob"]))
+    pack_q = QUANTITIES[3:]
+    cases = list(dict.fromkeys(table.filter(pl.col("quantity").is_in(pack_q))["case"]))
+    panels = [(q, None) for q in QUANTITIES[:3]] + [None]
+    panels += [(q, c) for c in cases for q in pack_q]
+    rows = math.ceil(len(panels) / 4)
+    fig, axes = plt.subplots(rows, 4, figsize=(18, 4.3 * rows), squeeze=False)
+    knobs = list(dict.fromkeys(table["knob"]))
     colour = {k: f"C{i % 10}" for i, k in enumerate(knobs)}
-    for ax, q in zip(axes.flat, QUANTITIES, strict=False):
+    for ax, panel in zip(axes.flat, panels, strict=False):
+        if panel is None:
+            ax.axis("off")
+            ax.text(
+                0,
+                0.5,
+                "Error against an analytic or converged reference\n"
+                "vs the seconds it took (log-log): one curve per\n"
+                "knob, points labelled by its value, bars: standard\n"
+                "error over seeds. (ref): a curve's converged\n"
+                "reference, error 0, drawn at the panel's floor.\n"
+                "area: seconds of the near-contact overlap tests.",
+                fontsize=9,
+                va="center",
+            )
+            continue
+        q, case = panel
         t = table.filter(pl.col("quantity") == q)
-        cases = sorted(set(t["case"]))
-        for (knob, case), g in t.group_by(["knob", "case"], maintain_order=True):
+        if case is not None:
+            t = t.filter(pl.col("case") == case)
+        floor = 1e-7 if ERROR_KIND[q] == "relative" else 1e-6
+        for (knob, _), g in t.group_by(["knob", "case"], maintain_order=True):
             g = g.sort("seconds")
-            floor = 1e-7 if ERROR_KIND[q] == "relative" else 1e-6
             y = np.maximum(g["error"].to_numpy(), floor)
+            se = np.nan_to_num(g["error_stderr"].to_numpy())
             ax.errorbar(
                 g["seconds"].to_numpy(),
                 y,
-                yerr=g["error_stderr"].to_numpy(),
+                yerr=[np.minimum(se, y - floor / 2), se],
                 marker="o",
                 ms=3,
                 capsize=2,
-                ls="-" if cases.index(case) == 0 else "--",
                 color=colour[knob],
-                label=f"{knob}" + (f" ({case})" if len(cases) > 1 else ""),
+                label=f"{knob}" + (f" ({g['case'][0]})" if case is None and q == "A_ex" else ""),
             )
             for x, yy, v, ref in zip(g["seconds"], y, g["value"], g["reference"], strict=True):
                 ax.annotate(
@@ -504,29 +553,23 @@ def _plot(table: pl.DataFrame, path: Path) -> None:
                     xytext=(2, 2),
                     textcoords="offset points",
                 )
-        ax.set_xscale("log")
+        xs = t["seconds"].to_numpy()
+        if len(xs) and xs.max() > 3 * xs.min():
+            ax.set_xscale("log")
+        else:  # a knob that costs (almost) no time: a log axis would only show noise
+            ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 2))
         ax.set_yscale("log")
-        ax.set_title(q, fontsize=10)
+        ax.set_title(q if case is None else f"{q}, {case}", fontsize=10)
         ax.set_xlabel("seconds per run")
         ax.set_ylabel(f"error, {ERROR_KIND[q]}")
-        if len(t):
+        if len(t) and np.isfinite(t["error"].to_numpy()).any():
+            ax.set_ylim(floor / 2, None)
             ax.legend(fontsize=6)
         else:
-            ax.text(0.5, 0.5, "not measured", ha="center", transform=ax.transAxes)
-    axes.flat[-1].axis("off")
-    axes.flat[-1].text(
-        0,
-        0.5,
-        "Error against an analytic or converged reference\n"
-        "vs the seconds one run took (log-log).\n"
-        "One curve per knob, points labelled by its value;\n"
-        "bars: standard error over seeds.\n"
-        "Packing panels: solid = first case, dashed = second;\n"
-        "(ref): a curve's converged reference, error 0 drawn\n"
-        "at the panel's floor.",
-        fontsize=9,
-        va="center",
-    )
+            why = "no rigid cluster spanned\nbefore RCP (hypostatic)" if q == "φ_RLP" else ""
+            ax.text(0.5, 0.5, f"no value measured\n{why}", ha="center", transform=ax.transAxes)
+    for ax in list(axes.flat)[len(panels) :]:
+        ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

@@ -259,6 +259,8 @@ def study(
     finally:
         if bar is not None:
             bar.close()
+    for f in tasks_dir.glob("*.tmp-*"):  # left by a worker killed mid-write
+        f.unlink(missing_ok=True)
     results = _assemble(plan, tasks_dir)
     complete = sum(len(per) for _, per in results) == sum(len(sc) for _, sc in plan)
     tables = _tables(results)
