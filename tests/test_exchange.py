@@ -2,13 +2,12 @@
 
 import math
 
+import gsd.hoomd as gsd_hoomd
 import numpy as np
 import polars as pl
 import pytest
 
 import sesp
-
-gsd_hoomd = pytest.importorskip("gsd.hoomd")
 
 
 def test_configuration_round_trips_through_gsd(tmp_path):
@@ -44,7 +43,8 @@ def test_gsd_frame_is_what_other_tools_read(tmp_path):
     area = 0.5 * np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
     assert area == pytest.approx(conf.shapes[0].area, rel=2e-3)
     # freud takes the frame as a system: same box, same pairs within r
-    freud = pytest.importorskip("freud")
+    import freud
+
     box, points = freud.locality.NeighborQuery.from_system(f).box, f.particles.position
     assert (box.Lx, box.Ly, box.is2D) == (12.0, 12.0, True)
     query = freud.locality.AABBQuery(box, points).query(points, {"r_max": 2.0, "exclude_ii": True})

@@ -77,7 +77,6 @@ def test_task_keys_follow_the_scene():
 
 @pytest.mark.slow
 def test_a_local_dask_cluster_gives_the_same_bits(reference, tmp_path):
-    pytest.importorskip("dask.distributed")
     r = sesp.study(tmp_path, grid=TINY, progress=False, workers=2)
     assert r["meta"]["executor"].startswith("LocalCluster(2 workers")
     same_tables(reference[1]["tables"], r["tables"])
@@ -121,8 +120,9 @@ def test_a_killed_dask_worker_loses_nothing(reference, tmp_path):
     # a study on an existing scheduler; one worker process is killed with SIGKILL while
     # tasks run: Dask reruns its task elsewhere (its nanny restarts it), the results are
     # the same bits
-    distributed = pytest.importorskip("dask.distributed")
     import threading
+
+    from dask import distributed
 
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None

@@ -154,7 +154,13 @@ def _execute(todo, workers, scheduler, done) -> tuple[bool, str]:
         except (KeyboardInterrupt, Interrupted):
             return True, "in-process"
         return False, "in-process"
-    from dask.distributed import Client, LocalCluster, as_completed
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:
+        raise ParameterError(
+            "workers / scheduler run the tasks on Dask, which is not installed: "
+            "pip install 'sesp[dask]'"
+        ) from exc
 
     cluster = None
     if scheduler is None:
