@@ -18,8 +18,9 @@ References:
   (shape tolerance): the same placements at tolerance 1e-7 (bias of the verdicts only).
 - **RSA coverage** (failure budget): the disk jamming limit of random sequential
   addition, 0.547069.
-- **φ_J, φ_RLP, φ_RCP, z** (packing knobs): a converged run of the same seeds with every
-  knob tight at once; errors are mean paired differences with their standard error.
+- **φ_J, φ_RLP, φ_RCP, z** (packing knobs): the defaults with that knob at its converged
+  value (:data:`PACK_REFERENCE`), same seeds; the presets against every knob converged
+  at once. Errors are mean paired differences with their standard error.
   ``rcp_overlap`` is part of RCP's definition, not an approximation: its curve shows how
   far φ_RCP moves with it (reference at the default, 0.05).
 """
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import inspect
 import math
 import os
 import platform
@@ -113,7 +115,7 @@ SCALES = {
     ),
 }
 
-#: packing knobs, loosest first (the middle value is the default)
+#: packing knobs, loosest first (the middle value is pack's default)
 PACK_KNOBS = {
     "phi_step": [0.04, 0.02, 0.01],
     "precision": [4e-3, 1e-3, 2.5e-4],
@@ -123,7 +125,8 @@ PACK_KNOBS = {
     "search_tolerance": [1e-2, 1e-3, 1e-4],
     "relaxer": ["fire"],
 }
-PACK_DEFAULTS = {k: v[1] for k, v in PACK_KNOBS.items() if len(v) > 1} | {"relaxer": "fire"}
+#: :func:`sesp.pack`'s own defaults of those knobs (what "the defaults" means here)
+PACK_DEFAULTS = {k: inspect.signature(pack).parameters[k].default for k in PACK_KNOBS}
 #: the converged value of each knob: each curve's reference is the defaults with that
 #: knob here (rcp_overlap: the definition; relaxer: the paper's overdamped dynamics),
 #: the presets' reference every knob here at once
@@ -196,68 +199,67 @@ def measure_area(sc) -> list[dict]:
     return rows
 
 
-def measure_excluded_area(sc) -> list[dict]:
-    """Samples per sampler → RMS relative error of the ring's A_ex over seeds; shape
-    tolerance → the semicircle's bias against tolerance 1e-7 on the same placements."""
+def _ring_runs(samples: int, seeds: int, sampler: str = "random") -> tuple[float, float, float]:
+    """(RMS relative error, mean relative stderr, mean seconds) of the closed ring's A_ex
+    (t = 0.1) against its exact π(2 + t)² over ``seeds`` runs."""
     t = 0.1
     ring = Shape.sesp(2, 0.0, t)
     exact = math.pi * (2 + t) ** 2
+    runs = [
+        pairwise(ring, samples, seed=s, keep="none", sampler=sampler, progress=False)
+        for s in range(seeds)
+    ]
+    dev = np.array([r.excluded_area / exact - 1 for r in runs])
+    se = float(np.mean([r.excluded_area_stderr for r in runs])) / exact
+    return math.sqrt(float(np.mean(dev**2))), se, float(np.mean([r.seconds for r in runs]))
+
+
+def measure_excluded_area(sc) -> list[dict]:
+    """Samples per sampler → RMS relative error of the ring's A_ex over seeds; shape
+    tolerance → the semicircle's bias against tolerance 1e-7 on the same placements."""
     rows = []
     for sampler in ("random", "stratified"):
         for k in sc["pair_sizes"]:
-            runs = [
-                pairwise(ring, k, seed=s, keep="none", sampler=sampler, progress=False)
-                for s in range(sc["pair_seeds"])
-            ]
-            dev = np.array([r.excluded_area / exact - 1 for r in runs])
-            sec = np.mean([r.seconds for r in runs])
-            rms = math.sqrt(float(np.mean(dev**2)))
-            se = float(np.mean([r.excluded_area_stderr for r in runs])) / exact
+            rms, se, sec = _ring_runs(k, sc["pair_seeds"], sampler)
             rows.append(_row("A_ex", f"samples ({sampler})", k, rms, se, sec, "ring n=2 ψ=0"))
     k = sc["tol_samples"]
 
-    def verdicts(tol):
-        shape = Shape.sesp(2, math.pi, t, tolerance=tol)
+    def verdicts(shape):
         r = pairwise(shape, k, seed=3, keep="all", progress=False)
         return r, r.table["overlap"].to_numpy()
 
-    ref, o_ref = verdicts(1e-7)
+    ref, o_ref = verdicts(Shape.sesp(2, math.pi, 0.1, tolerance=1e-7))
     for tol in sc["area_tols"]:
-        r, o = verdicts(tol)
+        shape = Shape.sesp(2, math.pi, 0.1, tolerance=tol)
+        r, o = verdicts(shape)
         changed = int(np.count_nonzero(o != o_ref))
         bias = abs(r.excluded_area - ref.excluded_area) / ref.excluded_area
         se = r.square_area * math.sqrt(changed) / k / ref.excluded_area
-        sec = pairwise(
-            Shape.sesp(2, math.pi, t, tolerance=tol), k, seed=4, keep="none", progress=False
-        ).seconds
+        sec = pairwise(shape, k, seed=4, keep="none", progress=False).seconds
         rows.append(_row("A_ex", "shape tolerance", f"{tol:g}", bias, se, sec, "n=2 ψ=π"))
     return rows
 
 
+def _rsa_runs(box: float, max_failures: int, seeds: int) -> tuple[float, float, float]:
+    """(|mean φ at stop − 0.547069|, its stderr over seeds, mean seconds) of RSA of
+    disks of radius 0.5 in a periodic square of side ``box``."""
+    runs = [
+        disperse(Shape.disk(0.5), box, max_failures=int(max_failures), seed=s, progress=False)
+        for s in range(seeds)
+    ]
+    phi = np.array([c.packing_fraction for c in runs])
+    se = phi.std(ddof=1) / math.sqrt(len(phi)) if len(phi) > 1 else 0.0
+    sec = float(np.mean([c.provenance["seconds"] for c in runs]))
+    return abs(float(phi.mean()) - RSA_DISK_LIMIT), float(se), sec
+
+
 def measure_rsa(sc) -> list[dict]:
     """Failure budget → |mean φ at stop − 0.547069| for disks of radius 0.5."""
-    disk = Shape.disk(0.5)
+    case = f"disks L={sc['rsa_box']:g}"
     rows = []
     for f in sc["rsa_budgets"]:
-        runs = [
-            disperse(disk, sc["rsa_box"], max_failures=int(f), seed=s, progress=False)
-            for s in range(sc["rsa_seeds"])
-        ]
-        phi = np.array([c.packing_fraction for c in runs])
-        sec = np.mean([c.provenance["seconds"] for c in runs])
-        se = phi.std(ddof=1) / math.sqrt(len(phi)) if len(phi) > 1 else 0.0
-        err = abs(phi.mean() - RSA_DISK_LIMIT)
-        rows.append(
-            _row(
-                "RSA coverage",
-                "max_failures",
-                f"{f:.0e}",
-                err,
-                se,
-                sec,
-                f"disks L={sc['rsa_box']:g}",
-            )
-        )
+        err, se, sec = _rsa_runs(sc["rsa_box"], f, sc["rsa_seeds"])
+        rows.append(_row("RSA coverage", "max_failures", f"{f:.0e}", err, se, sec, case))
     return rows
 
 
@@ -368,25 +370,18 @@ def measure_packing(sc, kind: str, presets: dict[str, dict], tick) -> tuple[list
 
 def measure_presets(sc) -> list[dict]:
     """Each preset's pairwise and RSA knobs on the ring and the disks (errors as above)."""
-    ring = Shape.sesp(2, 0.0, 0.1)
-    exact = math.pi * 2.1**2
     out = []
     for name, p in PRESETS.items():
-        k = min(p["samples"], sc["preset_cap"])
-        rs = [pairwise(ring, k, seed=s, keep="none", progress=False) for s in range(2)]
-        a_err = math.sqrt(np.mean([(r.excluded_area / exact - 1) ** 2 for r in rs]))
+        a_err, _, a_sec = _ring_runs(min(p["samples"], sc["preset_cap"]), 2)
         f = min(p["max_failures"], sc["preset_cap"])
-        cs = [
-            disperse(Shape.disk(0.5), sc["rsa_box"], max_failures=f, seed=s, progress=False)
-            for s in range(sc["rsa_seeds"])
-        ]
+        r_err, _, r_sec = _rsa_runs(sc["rsa_box"], f, sc["rsa_seeds"])
         out.append(
             {
                 "preset": name,
                 "A_ex error": a_err,
-                "A_ex seconds": float(np.mean([r.seconds for r in rs])),
-                "RSA error": abs(np.mean([c.packing_fraction for c in cs]) - RSA_DISK_LIMIT),
-                "RSA seconds": float(np.mean([c.provenance["seconds"] for c in cs])),
+                "A_ex seconds": a_sec,
+                "RSA error": r_err,
+                "RSA seconds": r_sec,
             }
         )
     return out
@@ -435,7 +430,8 @@ def report(out: str | Path = "docs", scale: str = "full", progress: bool = True)
     (≤ 30 min on 2 cores), ``"quick"`` (≤ 5 min) or ``"smoke"`` (seconds, for tests).
 
     Ctrl-C stops after the current measurement and writes what was finished.
-    Returns {"rows": DataFrame, "presets": list, "seconds": float, "interrupted": bool}.
+    Returns {"rows": DataFrame, "presets": list, "packing": per case the presets' errors,
+    "seconds": float, "interrupted": bool}.
     """
     if scale not in SCALES:
         raise ValueError(f"scale = {scale!r} must be one of {tuple(SCALES)}")

@@ -58,7 +58,7 @@ def _bytes(obj) -> np.ndarray:
     return np.frombuffer(json.dumps(obj).encode(), dtype=np.uint8)
 
 
-def _frame(conf: Configuration, step: int, hoomd):
+def _frame(conf: Configuration, step: int, hoomd, type_shapes: list[dict]):
     f = hoomd.Frame()
     f.configuration.step = int(step)
     lx, ly = conf.box
@@ -66,7 +66,7 @@ def _frame(conf: Configuration, step: int, hoomd):
     f.configuration.dimensions = 2
     f.particles.N = conf.n
     f.particles.types = [f"{s.params['kind']}{i}" for i, s in enumerate(conf.shapes)]
-    f.particles.type_shapes = [type_shape(s) for s in conf.shapes]
+    f.particles.type_shapes = type_shapes
     f.particles.typeid = conf.species.astype(np.uint32)
     xy = conf.poses[:, :2] - np.array([lx, ly]) / 2
     xy -= np.array([lx, ly]) * np.round(xy / np.array([lx, ly]))  # into [-L/2, L/2]
@@ -93,9 +93,13 @@ def write_gsd(path: str | Path, configurations, steps=None) -> Path:
         raise ParameterError("configurations must be a Configuration or a non-empty list")
     steps = range(len(confs)) if steps is None else list(steps)
     path = Path(path)
+    outlines: dict[tuple, list[dict]] = {}  # a trajectory's frames share their shapes
     with hoomd.open(path, mode="w") as traj:
         for c, s in zip(confs, steps, strict=True):
-            traj.append(_frame(c, s, hoomd))
+            key = tuple(c.shapes)
+            if key not in outlines:
+                outlines[key] = [type_shape(x) for x in c.shapes]
+            traj.append(_frame(c, s, hoomd, outlines[key]))
     return path
 
 

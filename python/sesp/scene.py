@@ -424,6 +424,19 @@ class SceneResult:
         self.stages: list[tuple[str, int, float]] = []
         self._parts: dict[str, list[pl.DataFrame]] = {}
 
+    def _build_tables(self) -> None:
+        """The tables from the parts the stages added, in order."""
+        self.tables = {n: pl.concat(p, how="diagonal_relaxed") for n, p in self._parts.items()}
+
+    def __getstate__(self) -> dict:
+        # the tables are the parts concatenated: a pickle (a study's task file) holds
+        # the parts once and rebuilds the tables when loaded
+        return {k: v for k, v in self.__dict__.items() if k != "tables"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._build_tables()
+
     @property
     def computed(self) -> list[str]:
         """Names of the stages that ran (each once)."""
@@ -509,14 +522,15 @@ def run_replica(scene: Scene, replica: int, progress=False) -> SceneResult:
         raise ParameterError(
             f"replica = {replica!r} is out of range: 0 <= replica < {scene.replicas}"
         )
-    return _run_replica(scene, replica, progress)
+    res = _run_replica(scene, replica, progress)
+    res._build_tables()
+    return res
 
 
 def _run_replica(scene: Scene, k: int, progress) -> SceneResult:
+    """Replica ``k``'s values and table parts (its tables are left to the caller)."""
     res = SceneResult(scene)
     _replica(scene, k, res, progress)
-    for name, parts in res._parts.items():
-        res.tables[name] = pl.concat(parts, how="diagonal_relaxed")
     return res
 
 
@@ -532,8 +546,7 @@ def merge(parts: list[SceneResult]) -> SceneResult:
         res.stages += p.stages
         for name, tables in p._parts.items():
             res._parts.setdefault(name, []).extend(tables)
-    for name, tables in res._parts.items():
-        res.tables[name] = pl.concat(tables, how="diagonal_relaxed")
+    res._build_tables()
     return res
 
 

@@ -120,6 +120,16 @@ def task_key(scene: Scene, replica: int) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+def _task_path(tasks_dir: Path, scene: Scene, replica: int) -> Path:
+    return tasks_dir / f"{task_key(scene, replica)}.pkl"
+
+
+def _remove_temporaries(tasks_dir: Path) -> None:
+    """Deletes the temporary files of tasks killed mid-write (never a finished result)."""
+    for f in tasks_dir.glob("*.tmp-*"):
+        f.unlink(missing_ok=True)
+
+
 def run_task(scene: Scene, replica: int, path: str) -> str:
     """Runs one scene replica and writes its result to ``path`` atomically (a temporary
     file in the same folder, synced, then renamed): a killed task leaves no result, never
@@ -224,9 +234,9 @@ def study(
     ``out``). The tables are the same bits whichever way the tasks ran. Ctrl-C (or a
     killed process) loses only the tasks in flight; tables are written for the shapes
     whose scenes had finished, and a rerun completes the rest."""
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)):
-        raise ParameterError(f"workers = {workers!r} must be a positive integer or None")
-    if workers is not None and workers < 1:
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
         raise ParameterError(f"workers = {workers!r} must be a positive integer or None")
     if workers is not None and scheduler is not None:
         raise ParameterError("give workers (a local cluster) or scheduler, not both")
@@ -235,12 +245,11 @@ def study(
     out = Path(out)
     tasks_dir = out / "tasks"
     tasks_dir.mkdir(parents=True, exist_ok=True)
-    for f in tasks_dir.glob("*.tmp-*"):  # left by a killed task
-        f.unlink(missing_ok=True)
+    _remove_temporaries(tasks_dir)
     plan = scenes(g, seed)
     t_start = time.perf_counter()
     tasks = [
-        (scene, k, str(tasks_dir / f"{task_key(scene, k)}.pkl"))
+        (scene, k, str(_task_path(tasks_dir, scene, k)))
         for _, sc in plan
         for scene in sc
         for k in range(scene.replicas)
@@ -265,8 +274,7 @@ def study(
     finally:
         if bar is not None:
             bar.close()
-    for f in tasks_dir.glob("*.tmp-*"):  # left by a worker killed mid-write
-        f.unlink(missing_ok=True)
+    _remove_temporaries(tasks_dir)
     results = _assemble(plan, tasks_dir)
     complete = sum(len(per) for _, per in results) == sum(len(sc) for _, sc in plan)
     tables = _tables(results)
@@ -299,7 +307,7 @@ def _assemble(plan, tasks_dir: Path) -> list[tuple[Shape, dict]]:
     for shape, sc in plan:
         per: dict = {}
         for scene in sc:
-            paths = [tasks_dir / f"{task_key(scene, k)}.pkl" for k in range(scene.replicas)]
+            paths = [_task_path(tasks_dir, scene, k) for k in range(scene.replicas)]
             if not all(p.exists() for p in paths):
                 break
             parts = []
