@@ -146,3 +146,32 @@ def test_a_killed_dask_worker_loses_nothing(reference, tmp_path):
     assert "r" in box, "the study did not finish after a worker was killed"
     assert box["r"]["meta"]["executor"].startswith("scheduler tcp://")
     same_tables(reference[1]["tables"], box["r"]["tables"])
+
+
+def test_a_packing_task_resumes_from_its_checkpoint(tmp_path):
+    # a task stopped mid-packing leaves its checkpoint beside the result it did not
+    # write; the rerun continues from it and gives the uninterrupted task's tables
+    from sesp.scene import run_replica
+    from sesp.study import run_task, scenes
+
+    ((_, (_, _, packing)),) = scenes(TINY, seed=0)
+    plain = run_replica(packing, 0)
+    path = tmp_path / "task.pkl"
+    ck = path.with_suffix(".checkpoint")
+    calls = []
+
+    def stop(done, total):
+        calls.append(done)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(sesp.Interrupted):
+        run_replica(packing, 0, progress=stop, checkpoint=ck)
+    assert ck.exists() and not path.exists()
+    run_task(packing, 0, str(path))
+    assert path.exists() and not ck.exists()  # the checkpoint goes with the result
+    with open(path, "rb") as f:
+        resumed = pickle.load(f)
+    assert resumed.runs[0].resumed_at == 4
+    resumed._build_tables()
+    same_tables(plain.tables, resumed.tables)

@@ -132,6 +132,8 @@ def pack(
     rigidity: bool = True,
     frame_every: float = 0.0,
     progress: Callable[[int, int, float], object] | None = None,
+    resume_from: bytes | None = None,
+    checkpoint: Callable[[bytes, int, float], object] | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 import time
 from pathlib import Path
 
@@ -31,12 +32,42 @@ import numpy as np
 import polars as pl
 
 from . import _convert, _sesp
+from ._files import atomic_write
 from ._progress import progress_callback
 from .configuration import Configuration, shape_list
 from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 
 RELAXERS = ("fire", "overdamped")
+_CHECKPOINT = "sesp packing checkpoint"
+
+
+def _read_checkpoint(path, parameters: dict, shapes) -> dict | None:
+    """The checkpoint at ``path`` if it is this run's (None if there is none yet): its
+    start configuration, native state, rows so far and last φ. One of another run is an error
+    naming what differs, so a rerun never continues the wrong packing."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        with open(path, "rb") as f:
+            saved = pickle.load(f)
+        ok = isinstance(saved, dict) and saved.get("kind") == _CHECKPOINT
+    except Exception as e:  # any unreadable file gets the same message
+        raise ParameterError(
+            f"checkpoint = {str(path)!r} is not a readable checkpoint ({e})"
+        ) from e
+    if not ok:
+        raise ParameterError(f"checkpoint = {str(path)!r} is not a sesp packing checkpoint")
+    theirs = saved["parameters"] | {"shapes": saved["shapes"]}
+    ours = parameters | {"shapes": [s.to_dict() for s in shapes]}
+    differ = sorted(k for k in ours.keys() | theirs.keys() if ours.get(k) != theirs.get(k))
+    if differ:
+        raise ParameterError(
+            f"checkpoint = {str(path)!r} is of another run (it differs in {differ}); "
+            "delete it or give another path"
+        )
+    return saved
 
 
 class PackingRun:
@@ -61,7 +92,10 @@ class PackingRun:
         contacts: per frame label, a Polars table of its contact points (i, j, point,
             normal, depth, branch vector).
         parameters: what was run.
+        resumed_at: rows the run read from its checkpoint (None: it started afresh).
     """
+
+    resumed_at: int | None = None
 
     def __init__(self, raw: dict, shapes, species, start: Configuration, parameters: dict):
         rows = raw["rows"]
@@ -196,6 +230,7 @@ def pack(
     rigidity: bool = True,
     frame_every: float | None = None,
     progress=None,
+    checkpoint: str | Path | None = None,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
     and beyond; see the module docs.
@@ -234,9 +269,14 @@ def pack(
             past every multiple of this packing fraction, e.g. 0.05 (None: only start,
             the transitions and the last state).
         progress: None (a bar for runs of 200+ particles), True/False, or a callable.
+        checkpoint: a file path. The run writes its whole state there (atomically)
+            after every accepted increment and at the end; called again with the same
+            arguments and path, it resumes from the file instead of starting over and
+            gives the uninterrupted run's result (wall times aside). A file written by
+            a run with other arguments or another sesp version is refused.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
-    ``partial`` is the PackingRun so far.
+    ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
     """
     shapes = shape_list(shapes)
     if isinstance(counts, int | np.integer) and not isinstance(counts, bool):
@@ -281,16 +321,6 @@ def pack(
             raise ParameterError(
                 f"frame_every = {frame_every!r} is out of range: 0 < frame_every < 1 (or None)"
             )
-    area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
-    side = math.sqrt(area / phi_start)
-    start = disperse(
-        shapes, side, counts=[int(k) for k in c], seed=seed, max_failures=10**6, progress=False
-    )
-    if start.stop_reason != "counts":
-        raise ParameterError(
-            f"phi_start = {phi_start!r} is above what random sequential addition reached "
-            f"for these shapes (φ = {start.packing_fraction:.4f} at saturation); lower it"
-        )
     thin = min(s.thickness for s in shapes)
     parameters = {
         "counts": [int(k) for k in c],
@@ -312,6 +342,40 @@ def pack(
         "frame_every": frame_every,
         "sesp_version": _sesp.__version__,
     }
+    saved = _read_checkpoint(checkpoint, parameters, shapes) if checkpoint is not None else None
+    if saved is not None:
+        start = Configuration(saved["poses"], shapes, saved["box"], saved["species"])
+    else:
+        area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
+        start = disperse(
+            shapes,
+            math.sqrt(area / phi_start),
+            counts=[int(k) for k in c],
+            seed=seed,
+            max_failures=10**6,
+            progress=False,
+        )
+        if start.stop_reason != "counts":
+            raise ParameterError(
+                f"phi_start = {phi_start!r} is above what random sequential addition "
+                f"reached for these shapes (φ = {start.packing_fraction:.4f} at "
+                "saturation); lower it"
+            )
+    write = None
+    if checkpoint is not None:
+        head = {
+            "kind": _CHECKPOINT,
+            "parameters": parameters,
+            "shapes": [sh.to_dict() for sh in shapes],
+            "poses": start.poses,
+            "box": start.box,
+            "species": start.species,
+        }
+
+        def write(state: bytes, rows: int, phi: float) -> None:
+            body = head | {"state": state, "rows": rows, "phi": phi}
+            atomic_write(checkpoint, pickle.dumps(body, protocol=5))
+
     t0 = time.perf_counter()
     with progress_callback(progress, 0, int(c.sum()) >= 200, "pack", "increments", "φ") as cb:
         raw = _sesp.pack(
@@ -336,15 +400,21 @@ def pack(
             rigidity,
             float(frame_every or 0.0),
             cb,
+            None if saved is None else saved["state"],
+            write,
         )
-    parameters["seconds"] = time.perf_counter() - t0
+    parameters = parameters | {"seconds": time.perf_counter() - t0}
     run = PackingRun(raw, shapes, start.species, start, parameters)
+    run.resumed_at = None if saved is None else saved["rows"]
     failure = raw["failure"]
     if failure is not None:
         if isinstance(failure, KeyboardInterrupt):
+            again = ""
+            if checkpoint is not None:
+                again = f"; rerun with checkpoint = {str(checkpoint)!r} to continue"
             raise Interrupted(
                 f"packing interrupted at φ = {run.table['phi'][-1]:.4f}; "
-                "the run so far is in .partial",
+                f"the run so far is in .partial{again}",
                 run,
             ) from failure
         raise failure

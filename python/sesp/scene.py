@@ -513,24 +513,25 @@ def run(scene: Scene | str | Path, progress=False) -> SceneResult:
     return merge([_run_replica(scene, k, progress) for k in range(scene.replicas)])
 
 
-def run_replica(scene: Scene, replica: int, progress=False) -> SceneResult:
+def run_replica(scene: Scene, replica: int, progress=False, checkpoint=None) -> SceneResult:
     """Replica ``replica`` of ``scene`` alone (seed ``scene.seed + replica``): one task of
     a sweep. :func:`merge` of every replica in order is :func:`run`'s result, bit for
-    bit."""
+    bit. ``checkpoint``: a path where a packing scene checkpoints each increment and
+    from which a rerun resumes (:func:`sesp.pack`)."""
     scene.validate()
     if not (isinstance(replica, int) and 0 <= replica < scene.replicas):
         raise ParameterError(
             f"replica = {replica!r} is out of range: 0 <= replica < {scene.replicas}"
         )
-    res = _run_replica(scene, replica, progress)
+    res = _run_replica(scene, replica, progress, checkpoint)
     res._build_tables()
     return res
 
 
-def _run_replica(scene: Scene, k: int, progress) -> SceneResult:
+def _run_replica(scene: Scene, k: int, progress, checkpoint=None) -> SceneResult:
     """Replica ``k``'s values and table parts (its tables are left to the caller)."""
     res = SceneResult(scene)
-    _replica(scene, k, res, progress)
+    _replica(scene, k, res, progress, checkpoint)
     return res
 
 
@@ -567,7 +568,7 @@ def _add(res: SceneResult, name: str, table: pl.DataFrame, replica: int, **cols)
     res._parts.setdefault(name, []).append(table)
 
 
-def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
+def _replica(scene: Scene, k: int, res: SceneResult, progress, checkpoint=None) -> None:
     from . import analysis
     from .dispersion import disperse
     from .packing import pack
@@ -647,6 +648,7 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress) -> None:
                 stall_window=kn("stall_window"),
                 rigidity=want_rig,
                 progress=progress,
+                checkpoint=checkpoint,
             )
         res.runs.append(run_)
         values.update(

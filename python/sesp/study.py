@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import hashlib
 import html
+import io
 import json
 import math
 import os
 import pickle
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -26,6 +26,7 @@ import numpy as np
 import polars as pl
 
 from . import _sesp
+from ._files import atomic_write
 from .errors import Interrupted, ParameterError
 from .scene import Scene, merge, run_replica
 from .shape import Shape
@@ -130,26 +131,29 @@ def _remove_temporaries(tasks_dir: Path) -> None:
         f.unlink(missing_ok=True)
 
 
+def _checkpoint_path(result: Path) -> Path:
+    """Where a task's long packing checkpoints (beside its result, removed with it)."""
+    return result.with_suffix(".checkpoint")
+
+
 def run_task(scene: Scene, replica: int, path: str) -> str:
     """Runs one scene replica and writes its result to ``path`` atomically (a temporary
     file in the same folder, synced, then renamed): a killed task leaves no result, never
-    a partial one. What a worker runs."""
-    res = run_replica(scene, replica)
+    a partial one. A packing checkpoints each increment beside it, so a killed task
+    resumes where it stopped. What a worker runs."""
     target = Path(path)
-    tmp = target.with_name(f"{target.name}.tmp-{os.getpid()}-{threading.get_ident()}")
-    with open(tmp, "wb") as f:
-        pickle.dump(res, f, protocol=pickle.HIGHEST_PROTOCOL)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, target)
+    ck = _checkpoint_path(target)
+    res = run_replica(scene, replica, checkpoint=ck)
+    atomic_write(target, pickle.dumps(res, protocol=pickle.HIGHEST_PROTOCOL))
+    ck.unlink(missing_ok=True)
     return str(target)
 
 
 def _write_parquet(table: pl.DataFrame, path: Path, meta: dict) -> None:
     """Parquet written atomically: a reader sees the old file or the whole new one."""
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    table.write_parquet(tmp, metadata={"sesp": json.dumps(meta)})
-    os.replace(tmp, path)
+    buf = io.BytesIO()
+    table.write_parquet(buf, metadata={"sesp": json.dumps(meta)})
+    atomic_write(path, buf.getvalue())
 
 
 def _execute(todo, workers, scheduler, done) -> tuple[bool, str]:
@@ -257,6 +261,7 @@ def study(
     if not resume:
         for t in tasks:
             Path(t[2]).unlink(missing_ok=True)
+            _checkpoint_path(Path(t[2])).unlink(missing_ok=True)
     todo = [t for t in tasks if not Path(t[2]).exists()]
     bar = None
     if progress:

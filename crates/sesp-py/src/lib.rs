@@ -14,7 +14,7 @@ use numpy::{
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use sesp_core::analysis;
 use sesp_core::geometry::{self, PeriodicBox, Pose, Shape, ShapeKind};
 use sesp_core::sampling::{self, Keep, PairwiseSpec, Sampler};
@@ -731,9 +731,11 @@ fn frame_dict<'py>(
 
 /// Quasi-static compression (see `sesp.pack`): dict of rows (column arrays), the
 /// onset / rlp / rcp / last frames, `interrupted`, and `failure` (the Python exception that
-/// stopped the run, or None; what was finished is kept).
+/// stopped the run, or None; what was finished is kept). `resume_from`: checkpoint bytes
+/// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
+/// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -758,6 +760,8 @@ fn pack<'py>(
     rigidity: bool,
     frame_every: f64,
     progress: Option<Py<PyAny>>,
+    resume_from: Option<&[u8]>,
+    checkpoint: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
     let relaxer = match relaxer {
@@ -796,9 +800,34 @@ fn pack<'py>(
         rigidity,
         frame_every,
     };
+    let partial = match resume_from {
+        Some(b) => Some(sesp_core::dynamics::Packing::from_bytes(b).map_err(|e| to_py(py, e))?),
+        None => None,
+    };
+    let mut write_failure: Option<PyErr> = None;
+    let failed = &mut write_failure;
     let (result, failure) = watched_keep(py, progress, move |m| {
-        sesp_core::dynamics::pack(&owned, &species, p, bx, &spec, m)
+        use sesp_core::dynamics::{resume, start};
+        let first = match partial {
+            Some(done) => done,
+            None => start(&owned, &species, p, bx, &spec)?,
+        };
+        let mut hook = |state: &sesp_core::dynamics::Packing| match &checkpoint {
+            None => true,
+            Some(cb) => Python::attach(|py| {
+                let bytes = PyBytes::new(py, &state.to_bytes());
+                match cb.call1(py, (bytes, state.rows.len(), state.last.phi)) {
+                    Ok(_) => true,
+                    Err(e) => {
+                        *failed = Some(e);
+                        false
+                    }
+                }
+            }),
+        };
+        resume(&owned, &species, first, &spec, m, &mut hook)
     });
+    let failure = failure.or(write_failure);
     let r = result?;
     let d = PyDict::new(py);
     let rows = PyDict::new(py);

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 const CHUNK: usize = 64;
 
 /// One contact point between bodies i < j.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairContact {
     /// First body.
     pub i: u32,

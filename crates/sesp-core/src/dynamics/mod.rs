@@ -9,5 +9,5 @@ pub mod pack;
 pub mod relax;
 
 pub use forces::{hertz, Forces, PairContact, System};
-pub use pack::{pack, rattlers, Frame, PackSpec, Packing, Row};
+pub use pack::{finished, pack, rattlers, resume, start, Frame, PackSpec, Packing, Row};
 pub use relax::{relax, RelaxOutcome, RelaxSpec, Relaxer};

@@ -25,6 +25,7 @@ use super::relax::{relax, RelaxSpec};
 use crate::error::{Result, SespError};
 use crate::geometry::{PeriodicBox, Pose, Shape, ShapeKind};
 use crate::sampling::streams::Monitor;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// Settings of a compression run.
@@ -56,7 +57,7 @@ pub struct PackSpec {
 }
 
 /// One increment's observables.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Packing fraction.
     pub phi: f64,
@@ -93,7 +94,7 @@ pub struct Row {
 }
 
 /// A saved state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Poses.
     pub poses: Vec<Pose>,
@@ -106,7 +107,7 @@ pub struct Frame {
 }
 
 /// The outcome of a compression run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Packing {
     /// One row per accepted increment (the start included).
     pub rows: Vec<Row>,
@@ -125,6 +126,44 @@ pub struct Packing {
     /// Whether the run stopped because the box became smaller than twice the widest
     /// pair of bodies (too few bodies for that density).
     pub box_limited: bool,
+    /// The increment the next trial uses (halved near a transition): with `last` and
+    /// the transitions found, all a [`resume`] needs.
+    pub step: f64,
+}
+
+/// First bytes of a serialised [`Packing`]: the format is postcard's encoding of these
+/// structs, which changes with them, so a checkpoint is read only by the version
+/// that wrote it.
+const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), "\n");
+
+impl Packing {
+    /// The run as bytes (f64 bit for bit), for checkpoints: [`Packing::from_bytes`]
+    /// reads them back and [`resume`] continues from them.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = MAGIC.as_bytes().to_vec();
+        // Serialising plain structs of numbers and vectors cannot fail.
+        out.extend(postcard::to_stdvec(self).expect("a Packing always serialises"));
+        out
+    }
+
+    /// Reads [`Packing::to_bytes`]; refuses bytes of another sesp version or damaged ones.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Packing> {
+        let body = bytes.strip_prefix(MAGIC.as_bytes()).ok_or_else(|| {
+            let head = String::from_utf8_lossy(&bytes[..bytes.len().min(MAGIC.len())]);
+            SespError::invalid(
+                "checkpoint",
+                format!("starting {:?}", head.trim_end()),
+                format!("a packing checkpoint written by {}", MAGIC.trim_end()),
+            )
+        })?;
+        postcard::from_bytes(body).map_err(|e| {
+            SespError::invalid(
+                "checkpoint",
+                format!("{} bytes", bytes.len()),
+                format!("undamaged ({e})"),
+            )
+        })
+    }
 }
 
 /// Per body, whether it is a disk (a single-vertex centre line).
@@ -213,15 +252,22 @@ fn row(
     })
 }
 
-/// Compresses `poses` in `pbox` from their packing fraction, as described above.
-pub fn pack(
-    shapes: &[Shape],
-    species: &[u32],
-    poses: Vec<Pose>,
-    pbox: PeriodicBox,
-    spec: &PackSpec,
-    monitor: &mut dyn Monitor,
-) -> Result<Packing> {
+/// What every stage of a run derives from its inputs: validated once per call, so a
+/// resumed run uses exactly the shapes and criteria an uninterrupted one would.
+struct Prepared {
+    /// The shapes resampled to the search tolerance.
+    shapes: Vec<Shape>,
+    /// Σ body areas of the *given* shapes (φ's numerator).
+    area_sum: f64,
+    /// The thinnest given thickness (overlap unit).
+    thin: f64,
+    /// Smallest box side: twice the widest pair of bodies.
+    needed: f64,
+    /// Relaxation settings with the unjammed early stop folded in.
+    relax: RelaxSpec,
+}
+
+fn prepare(shapes: &[Shape], species: &[u32], bodies: usize, spec: &PackSpec) -> Result<Prepared> {
     for (name, v) in [("phi_step", spec.phi_step), ("precision", spec.precision)] {
         if !(v.is_finite() && v > 0.0 && v < 1.0) {
             return Err(SespError::invalid(name, v, format!("0 < {name} < 1")));
@@ -241,7 +287,7 @@ pub fn pack(
             "finite and > 0",
         ));
     }
-    if species.len() != poses.len() || species.iter().any(|&s| s as usize >= shapes.len()) {
+    if species.len() != bodies || species.iter().any(|&s| s as usize >= shapes.len()) {
         return Err(SespError::invalid(
             "species",
             format!("{} entries", species.len()),
@@ -256,8 +302,6 @@ pub fn pack(
             "1e-9 <= search_tolerance <= 0.05",
         ));
     }
-    let area_sum: f64 = species.iter().map(|&s| shapes[s as usize].area()).sum();
-    let given = shapes;
     let coarse: Vec<Shape> = shapes
         .iter()
         .map(|s| match s.kind() {
@@ -265,126 +309,195 @@ pub fn pack(
             _ => Ok(s.clone()),
         })
         .collect::<Result<_>>()?;
-    let shapes = &coarse[..];
-    let thin = given
-        .iter()
-        .map(|s| s.thickness())
-        .fold(f64::INFINITY, f64::min);
-    let mut relax_spec = spec.relax;
-    relax_spec.rest_pressure = relax_spec.rest_pressure.max(0.01 * spec.onset_pressure);
+    let needed = 4.0
+        * coarse
+            .iter()
+            .map(|s| s.bounding_radius())
+            .fold(0.0, f64::max);
+    let mut relax = spec.relax;
+    relax.rest_pressure = relax.rest_pressure.max(0.01 * spec.onset_pressure);
+    Ok(Prepared {
+        area_sum: species.iter().map(|&s| shapes[s as usize].area()).sum(),
+        thin: shapes
+            .iter()
+            .map(|s| s.thickness())
+            .fold(f64::INFINITY, f64::min),
+        shapes: coarse,
+        needed,
+        relax,
+    })
+}
+
+/// The relaxed starting state of a compression: one row, no increments yet. With
+/// [`resume`] it is [`pack`] in two stages.
+pub fn start(
+    shapes: &[Shape],
+    species: &[u32],
+    poses: Vec<Pose>,
+    pbox: PeriodicBox,
+    spec: &PackSpec,
+) -> Result<Packing> {
+    let prep = prepare(shapes, species, poses.len(), spec)?;
     let mut sys = System {
-        shapes,
+        shapes: &prep.shapes,
         species,
         poses,
         pbox,
     };
-    let phi_of = |b: &PeriodicBox| area_sum / (b.lx * b.ly);
     let t0 = Instant::now();
-    let first = relax(&mut sys, &relax_spec)?;
-    let mut phi = phi_of(&sys.pbox);
-    let mut rows = vec![row(
+    let first = relax(&mut sys, &prep.relax)?;
+    let phi = prep.area_sum / (sys.pbox.lx * sys.pbox.ly);
+    let row0 = row(
         &sys,
         &first,
         phi,
         spec,
-        thin,
+        prep.thin,
         t0.elapsed().as_secs_f64(),
-    )?];
-    let mut last = Frame {
-        poses: sys.poses.clone(),
+    )?;
+    let last = Frame {
+        poses: sys.poses,
         pbox: sys.pbox,
         phi,
-        network: first.network.clone(),
+        network: first.network,
     };
-    let needed = 4.0
-        * shapes
-            .iter()
-            .map(|s| s.bounding_radius())
-            .fold(0.0, f64::max);
-    let mut box_limited = false;
-    let mut rlp: Option<Frame> = None;
-    let mut onset: Option<Frame> = None;
-    let mut rcp: Option<Frame> = None;
-    let mut step = spec.phi_step;
-    let mut interrupted = false;
-    let mut frames: Vec<Frame> = Vec::new();
+    Ok(Packing {
+        onset: row0.jammed.then(|| last.clone()),
+        rlp: (row0.spans && row0.converged).then(|| last.clone()),
+        rows: vec![row0],
+        rcp: None,
+        last,
+        frames: Vec::new(),
+        interrupted: false,
+        box_limited: false,
+        step: spec.phi_step,
+    })
+}
+
+/// Whether a run has nothing left to do: RCP found, the box too small, or φ_max reached.
+pub fn finished(p: &Packing, spec: &PackSpec) -> bool {
+    p.rcp.is_some() || p.box_limited || p.last.phi >= spec.phi_max
+}
+
+/// Continues a compression from `partial` (a [`start`], or a run the monitor stopped, or
+/// one read back from a checkpoint) with the same `spec`, as described above. The
+/// result is the one an uninterrupted [`pack`] gives, wall times aside: the state
+/// between increments is entirely the last accepted frame, the next increment and
+/// which transitions were found, and all of that is in a [`Packing`].
+///
+/// `checkpoint` sees the run after every accepted increment and once at the end
+/// (finished or stopped); returning false stops it like the monitor does.
+pub fn resume(
+    shapes: &[Shape],
+    species: &[u32],
+    partial: Packing,
+    spec: &PackSpec,
+    monitor: &mut dyn Monitor,
+    checkpoint: &mut dyn FnMut(&Packing) -> bool,
+) -> Result<Packing> {
+    let prep = prepare(shapes, species, partial.last.poses.len(), spec)?;
+    if partial.rows.is_empty() || !(partial.step.is_finite() && partial.step > 0.0) {
+        return Err(SespError::invalid(
+            "partial",
+            format!("{} rows, step {}", partial.rows.len(), partial.step),
+            "a packing from start() or a stopped run",
+        ));
+    }
+    let mut p = partial;
+    p.interrupted = false;
+    let mut sys = System {
+        shapes: &prep.shapes,
+        species,
+        poses: p.last.poses.clone(),
+        pbox: p.last.pbox,
+    };
     // index of the last multiple of frame_every a kept frame reached
     let multiple = |phi: f64| (phi / spec.frame_every + 1e-9).floor() as i64;
     let mut kept = if spec.frame_every > 0.0 {
-        multiple(phi)
+        multiple(p.frames.last().map_or(p.rows[0].phi, |f| f.phi))
     } else {
         i64::MAX
     };
-    if rows[0].jammed {
-        onset = Some(last.clone());
-    }
-    if rows[0].spans && rows[0].converged {
-        rlp = Some(last.clone());
-    }
-    while phi < spec.phi_max {
-        let target = (phi + step).min(spec.phi_max);
+    while !finished(&p, spec) {
+        let phi = p.last.phi;
+        let target = (phi + p.step).min(spec.phi_max);
         let scale = (phi / target).sqrt();
-        let next = PeriodicBox::new(last.pbox.lx * scale, last.pbox.ly * scale)?;
-        if next.lx.min(next.ly) < needed {
+        let next = PeriodicBox::new(p.last.pbox.lx * scale, p.last.pbox.ly * scale)?;
+        if next.lx.min(next.ly) < prep.needed {
             // Too few bodies for this density: a body would meet its own image. The
             // run ends here, keeping what it found (`box_limited`).
-            box_limited = true;
+            p.box_limited = true;
             break;
         }
         sys.pbox = next;
-        sys.poses = last
+        sys.poses = p
+            .last
             .poses
             .iter()
-            .map(|p| Pose::new(p.x * scale, p.y * scale, p.angle))
+            .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
             .collect();
         let t = Instant::now();
-        let out = relax(&mut sys, &relax_spec)?;
-        let r = row(&sys, &out, target, spec, thin, t.elapsed().as_secs_f64())?;
+        let out = relax(&mut sys, &prep.relax)?;
+        let r = row(
+            &sys,
+            &out,
+            target,
+            spec,
+            prep.thin,
+            t.elapsed().as_secs_f64(),
+        )?;
         let too_deep = r.max_overlap > spec.rcp_overlap;
-        let spanning = r.spans && r.converged && rlp.is_none();
-        let jamming = r.jammed && onset.is_none();
+        let spanning = r.spans && r.converged && p.rlp.is_none();
+        let jamming = r.jammed && p.onset.is_none();
         let crossing = spanning || jamming || too_deep;
-        if crossing && step > spec.precision {
-            step *= 0.5; // back to `last`, smaller increment
+        if crossing && p.step > spec.precision {
+            p.step *= 0.5; // back to `last`, smaller increment
             continue;
         }
         if too_deep {
-            rcp = Some(last.clone());
+            p.rcp = Some(p.last.clone());
             break;
         }
-        phi = target;
-        last = Frame {
+        p.last = Frame {
             poses: sys.poses.clone(),
             pbox: sys.pbox,
-            phi,
+            phi: target,
             network: out.network,
         };
         if jamming {
-            onset = Some(last.clone());
-            step = spec.phi_step;
+            p.onset = Some(p.last.clone());
+            p.step = spec.phi_step;
         }
         if spanning {
-            rlp = Some(last.clone());
-            step = spec.phi_step;
+            p.rlp = Some(p.last.clone());
+            p.step = spec.phi_step;
         }
-        if kept != i64::MAX && multiple(phi) > kept {
-            kept = multiple(phi);
-            frames.push(last.clone());
+        if kept != i64::MAX && multiple(target) > kept {
+            kept = multiple(target);
+            p.frames.push(p.last.clone());
         }
-        rows.push(r);
-        if !monitor.update(rows.len() as u64, 0, phi) {
-            interrupted = true;
-            break;
+        p.rows.push(r);
+        if !checkpoint(&p) || !monitor.update(p.rows.len() as u64, 0, target) {
+            p.interrupted = true;
+            return Ok(p);
         }
     }
-    Ok(Packing {
-        rows,
-        onset,
-        rlp,
-        rcp,
-        last,
-        frames,
-        interrupted,
-        box_limited,
-    })
+    if !checkpoint(&p) {
+        p.interrupted = true;
+    }
+    Ok(p)
+}
+
+/// Compresses `poses` in `pbox` from their packing fraction, as described above:
+/// [`start`] then [`resume`] without checkpoints.
+pub fn pack(
+    shapes: &[Shape],
+    species: &[u32],
+    poses: Vec<Pose>,
+    pbox: PeriodicBox,
+    spec: &PackSpec,
+    monitor: &mut dyn Monitor,
+) -> Result<Packing> {
+    let first = start(shapes, species, poses, pbox, spec)?;
+    resume(shapes, species, first, spec, monitor, &mut |_| true)
 }

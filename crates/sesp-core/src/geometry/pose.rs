@@ -5,7 +5,7 @@ use crate::error::{Result, SespError};
 
 /// Where a body sits: its body-frame origin at (x, y) in the lab frame, rotated by
 /// `angle` radians. For a SeSP the origin is the curve's centre ("centre of curvature").
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Pose {
     /// Lab-frame x of the body origin.
     pub x: f64,
@@ -36,7 +36,7 @@ impl Pose {
 }
 
 /// A periodic rectangular box [0, lx) × [0, ly) used with the minimum-image convention.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicBox {
     /// Side along x.
     pub lx: f64,

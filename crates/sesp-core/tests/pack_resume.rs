@@ -1,0 +1,139 @@
+//! A compression stopped after any increment, written to bytes, read back and resumed
+//! gives the uninterrupted run (wall times aside): the checkpoint holds all its state.
+
+use sesp_core::dynamics::{pack, resume, PackSpec, Packing, RelaxSpec, Relaxer};
+use sesp_core::geometry::{PeriodicBox, Pose, Shape};
+use sesp_core::sampling::streams::Unwatched;
+use sesp_core::sampling::{rsa, RsaSpec};
+
+fn spec() -> PackSpec {
+    PackSpec {
+        relax: RelaxSpec {
+            stiffness: 1.0,
+            tolerance: 1e-4,
+            max_steps: 200_000,
+            max_move: 0.025,
+            rest_depth: 5e-10,
+            rest_pressure: 0.0,
+            dt_factor: 1.0,
+            stall_window: 2000,
+            relaxer: Relaxer::Fire,
+        },
+        phi_step: 0.05,
+        precision: 2e-3,
+        onset_pressure: 1e-7,
+        rcp_overlap: 0.05,
+        phi_max: 0.95,
+        search_tolerance: 1e-3,
+        rigidity: true,
+        frame_every: 0.1,
+    }
+}
+
+/// 24 bidisperse disks (1 : 1.4) dispersed at φ = 0.4.
+fn start() -> (Vec<Shape>, Vec<u32>, Vec<Pose>, PeriodicBox) {
+    let shapes = vec![Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+    let area = 12.0 * (shapes[0].area() + shapes[1].area());
+    let side = (area / 0.4).sqrt();
+    let pbox = PeriodicBox::new(side, side).unwrap();
+    let r = rsa(
+        &shapes,
+        &pbox,
+        &RsaSpec {
+            target_fraction: None,
+            max_failures: 1_000_000,
+            max_attempts: None,
+            seed: 3,
+            counts: Some(vec![12, 12]),
+        },
+        &mut Unwatched,
+    )
+    .unwrap();
+    (shapes, r.species, r.poses, pbox)
+}
+
+/// The run without its wall times.
+fn timeless(mut p: Packing) -> Packing {
+    for r in &mut p.rows {
+        r.seconds = 0.0;
+    }
+    p
+}
+
+#[test]
+fn a_resumed_run_is_the_uninterrupted_run() {
+    let (shapes, species, poses, pbox) = start();
+    let spec = spec();
+    let full = pack(
+        &shapes,
+        &species,
+        poses.clone(),
+        pbox,
+        &spec,
+        &mut Unwatched,
+    )
+    .unwrap();
+    assert!(full.rcp.is_some() && full.onset.is_some() && !full.frames.is_empty());
+    let n = full.rows.len();
+    assert!(n > 8, "{n} rows");
+    for stop in [2, 3, n / 2, n - 1] {
+        let mut until = |done: u64, _: u64, _: f64| done < stop as u64;
+        let part = pack(&shapes, &species, poses.clone(), pbox, &spec, &mut until).unwrap();
+        assert!(part.interrupted && part.rows.len() == stop);
+        let read = Packing::from_bytes(&part.to_bytes()).unwrap();
+        assert_eq!(read, part);
+        let mut seen = Vec::new();
+        let done = resume(&shapes, &species, read, &spec, &mut Unwatched, &mut |p| {
+            seen.push(p.rows.len());
+            true
+        })
+        .unwrap();
+        assert!(!done.interrupted);
+        // one checkpoint per accepted increment, then the end
+        let expect: Vec<usize> = (stop + 1..=n).chain([n]).collect();
+        assert_eq!(seen, expect, "stopped after {stop}");
+        assert_eq!(
+            timeless(done),
+            timeless(full.clone()),
+            "stopped after {stop}"
+        );
+    }
+}
+
+#[test]
+fn a_finished_run_resumes_to_itself() {
+    let (shapes, species, poses, pbox) = start();
+    let spec = spec();
+    let full = pack(&shapes, &species, poses, pbox, &spec, &mut Unwatched).unwrap();
+    let again = resume(
+        &shapes,
+        &species,
+        full.clone(),
+        &spec,
+        &mut Unwatched,
+        &mut |_| true,
+    );
+    assert_eq!(again.unwrap(), full);
+}
+
+#[test]
+fn damaged_or_foreign_checkpoints_are_refused() {
+    let (shapes, species, poses, pbox) = start();
+    let mut until = |done: u64, _: u64, _: f64| done < 2;
+    let part = pack(&shapes, &species, poses, pbox, &spec(), &mut until).unwrap();
+    let bytes = part.to_bytes();
+    for bad in [&b"not a checkpoint"[..], &bytes[..bytes.len() / 2]] {
+        let e = Packing::from_bytes(bad).unwrap_err().to_string();
+        assert!(e.contains("checkpoint"), "{e}");
+    }
+    // a checkpoint of other bodies is refused by resume, not run
+    let e = resume(
+        &shapes,
+        &species[1..],
+        part,
+        &spec(),
+        &mut Unwatched,
+        &mut |_| true,
+    );
+    assert!(e.unwrap_err().to_string().contains("species"));
+}

@@ -1,0 +1,110 @@
+"""A long packing checkpoints every increment: killed (SIGKILL) or stopped (Ctrl-C) and
+rerun with the same checkpoint, it resumes and gives the uninterrupted run."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import sesp
+
+DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]
+ARGS = {"seed": 1, "frame_every": 0.1, "progress": False}
+
+
+def same_run(a: sesp.PackingRun, b: sesp.PackingRun) -> None:
+    """Equal bits, wall times aside."""
+    assert a.table.drop("seconds").equals(b.table.drop("seconds"))
+    assert (a.onset, a.rlp, a.rcp) == (b.onset, b.rlp, b.rcp)
+    assert a.frames.keys() == b.frames.keys()
+    for k in a.frames:
+        assert (a.frames[k].poses == b.frames[k].poses).all(), k
+        assert a.contacts.get(k, None) is None or a.contacts[k].equals(b.contacts[k]), k
+
+
+@pytest.fixture(scope="module")
+def small():
+    return sesp.pack(DISKS, [16, 16], **ARGS)
+
+
+def test_a_checkpointed_run_is_the_plain_run_and_a_rerun_reads_it(small, tmp_path):
+    ck = tmp_path / "run.checkpoint"
+    a = sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
+    same_run(a, small)
+    assert a.resumed_at is None and ck.exists()
+    b = sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)  # finished: nothing to redo
+    assert b.resumed_at == len(small.table)
+    same_run(b, small)
+    assert not list(tmp_path.glob("*.tmp-*"))
+
+
+def test_ctrl_c_then_a_rerun_continues(small, tmp_path):
+    ck = tmp_path / "run.checkpoint"
+    calls = []
+
+    def stop_after_ten(done, total):
+        calls.append(done)
+        if len(calls) == 10:
+            raise KeyboardInterrupt
+
+    with pytest.raises(sesp.Interrupted, match="checkpoint") as e:
+        sesp.pack(DISKS, [16, 16], checkpoint=ck, **(ARGS | {"progress": stop_after_ten}))
+    assert len(e.value.partial.table) == 11  # the start and ten increments
+    b = sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
+    assert b.resumed_at == 11
+    same_run(b, small)
+
+
+@pytest.mark.slow
+def test_a_killed_run_resumes_to_the_uninterrupted_run(tmp_path):
+    # 256 disks take ~8 s here; killed once the checkpoint holds 10+ increments
+    counts = [128, 128]
+    ck = tmp_path / "run.checkpoint"
+    code = (
+        "import sys, sesp; d = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]; "
+        "sesp.pack(d, [128, 128], seed=1, frame_every=0.1, progress=False, "
+        "checkpoint=sys.argv[1])"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code, str(ck)])
+    rows, deadline = 0, time.monotonic() + 120
+    while time.monotonic() < deadline and rows < 10:
+        time.sleep(0.02)
+        if ck.exists():
+            with open(ck, "rb") as f:
+                rows = pickle.load(f)["rows"]
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    with open(ck, "rb") as f:  # the file is whole whenever the kill came
+        killed_at = pickle.load(f)["rows"]
+    full = sesp.pack(DISKS, counts, **ARGS)
+    assert 10 <= killed_at < len(full.table), "the kill came too late to test"
+    resumed = sesp.pack(DISKS, counts, checkpoint=ck, **ARGS)
+    assert resumed.resumed_at == killed_at
+    same_run(resumed, full)
+
+
+def test_a_checkpoint_of_another_run_is_refused(small, tmp_path):
+    ck = tmp_path / "run.checkpoint"
+    sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
+    with pytest.raises(sesp.ParameterError, match=r"differs in \['phi_step', 'seed'\]"):
+        sesp.pack(DISKS, [16, 16], checkpoint=ck, **(ARGS | {"seed": 2, "phi_step": 0.01}))
+    with pytest.raises(sesp.ParameterError, match="shapes"):
+        sesp.pack(DISKS[::-1], [16, 16], checkpoint=ck, **ARGS)
+    junk = tmp_path / "junk"
+    junk.write_bytes(b"\x00 not a pickle")
+    with pytest.raises(sesp.ParameterError, match="not a readable checkpoint"):
+        sesp.pack(DISKS, [16, 16], checkpoint=junk, **ARGS)
+    # the right header around damaged native bytes: refused by the core, not run
+    with open(ck, "rb") as f:
+        saved = pickle.load(f)
+    saved["state"] = saved["state"][: len(saved["state"]) // 2]
+    with open(ck, "wb") as f:
+        pickle.dump(saved, f)
+    with pytest.raises(sesp.ParameterError, match="checkpoint"):
+        sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
