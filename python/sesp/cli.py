@@ -253,6 +253,21 @@ def _pack(args: argparse.Namespace) -> int:
     return 130 if run.interrupted else 0
 
 
+def _lammps(args: argparse.Namespace) -> int:
+    from . import lammps
+
+    meta = lammps.write_scene(args.out, args.scene, replica=args.replica, spacing=args.spacing)
+    err = ", ".join(f"{100 * e:+.2f} %" for e in meta["area_error"])
+    print(
+        f"{meta['bodies']} bodies as {meta['atoms']} discs (spacing {meta['spacing']} t; "
+        f"chain area vs true: {err}) -> {args.out}/in.sesp, sesp.data, molecule.*.txt"
+    )
+    if args.run:
+        got = lammps.run(args.out)
+        print(f"LAMMPS: onset φ = {got.onset:.4f}, {len(got.table)} states, {got.seconds:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``sesp`` command."""
     p = argparse.ArgumentParser(prog="sesp", description="Packings and dispersions of SeSPs.")
@@ -337,6 +352,22 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--out", default=None, help="folder for the scene's Parquet tables")
     u.add_argument("--quiet", action="store_true", help="no progress bars")
     u.set_defaults(func=_run)
+
+    lm = sub.add_parser(
+        "lammps",
+        help="export a packing scene (TOML) to LAMMPS as rigid disc chains",
+        description="Writes the scene's start dispersion as rigid chains of discs (data "
+        "file, molecule templates) and its compression protocol (in.sesp) into --out; "
+        "--run runs it with LAMMPS and prints the onset (see sesp.lammps).",
+    )
+    lm.add_argument("scene", help="packing scene TOML file")
+    lm.add_argument("--out", required=True, help="folder for the LAMMPS files")
+    lm.add_argument("--replica", type=int, default=0, help="which replica's start (seed)")
+    lm.add_argument(
+        "--spacing", type=float, default=0.5, help="disc spacing / thickness (default 0.5)"
+    )
+    lm.add_argument("--run", action="store_true", help="run it with LAMMPS (lmp)")
+    lm.set_defaults(func=_lammps)
 
     st = sub.add_parser(
         "study",

@@ -37,6 +37,7 @@ from ._progress import progress_callback
 from .configuration import Configuration, shape_list
 from .dispersion import disperse
 from .errors import Interrupted, ParameterError
+from .shape import Shape
 
 RELAXERS = ("fire", "overdamped")
 _CHECKPOINT = "sesp packing checkpoint"
@@ -210,6 +211,28 @@ class PackingRun:
         return f"<PackingRun {self.summary()}>"
 
 
+def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_start: float):
+    """The random dispersion a packing starts from (what :func:`pack` compresses, and
+    what :func:`sesp.lammps.write_scene` hands LAMMPS): ``counts`` particles added at
+    random, seeded, into the square box that holds them at ``phi_start``."""
+    area = float(sum(k * s.area for k, s in zip(counts, shapes, strict=True)))
+    start = disperse(
+        shapes,
+        math.sqrt(area / phi_start),
+        counts=counts,
+        seed=seed,
+        max_failures=10**6,
+        progress=False,
+    )
+    if start.stop_reason != "counts":
+        raise ParameterError(
+            f"phi_start = {phi_start!r} is above what random sequential addition "
+            f"reached for these shapes (φ = {start.packing_fraction:.4f} at "
+            "saturation); lower it"
+        )
+    return start
+
+
 def pack(
     shapes,
     counts,
@@ -346,21 +369,7 @@ def pack(
     if saved is not None:
         start = Configuration(saved["poses"], shapes, saved["box"], saved["species"])
     else:
-        area = float(sum(k * s.area for k, s in zip(c, shapes, strict=True)))
-        start = disperse(
-            shapes,
-            math.sqrt(area / phi_start),
-            counts=[int(k) for k in c],
-            seed=seed,
-            max_failures=10**6,
-            progress=False,
-        )
-        if start.stop_reason != "counts":
-            raise ParameterError(
-                f"phi_start = {phi_start!r} is above what random sequential addition "
-                f"reached for these shapes (φ = {start.packing_fraction:.4f} at "
-                "saturation); lower it"
-            )
+        start = start_configuration(shapes, [int(k) for k in c], seed, phi_start)
     write = None
     if checkpoint is not None:
         head = {
