@@ -165,3 +165,34 @@ def test_a_packing_scene_exports_its_start_and_knobs(tmp_path):
     pair = sesp.Scene("pairwise", [SEMI, SEMI], observables=["excluded_area"])
     with pytest.raises(sesp.ParameterError, match="only packing scenes"):
         lammps.write_scene(tmp_path / "x", pair)
+
+
+def test_lammps_reads_the_molecule_templates(tmp_path):
+    # the templates are for creating more bodies in LAMMPS (create_atoms ... mol): it
+    # must parse them and see the chain's discs, diameters and masses
+    import subprocess
+
+    conf = sesp.Configuration([[1.0, 1.0, 0.0], [4.0, 4.0, 1.0]], SEMI, (8.0, 8.0))
+    meta = lammps.write_lammps(tmp_path, conf)
+    (tmp_path / "in.mol").write_text(
+        "units lj\ndimension 2\natom_style hybrid sphere molecular\nread_data sesp.data\n"
+        "molecule arc molecule.0.txt\n"
+        "create_atoms 0 single 6.0 1.0 0.0 mol arc 7 units box\n"
+        "write_dump all custom atoms.txt id mol diameter mass\n"
+    )
+    exe = lammps.executable()
+    env = lammps._environment(exe)
+    subprocess.run(
+        [str(exe), "-in", "in.mol", "-log", "none", "-screen", "none"],
+        cwd=tmp_path,
+        env=env,
+        check=True,
+        timeout=60,
+    )
+    rows = np.loadtxt(tmp_path / "atoms.txt", skiprows=9)
+    per = meta["discs"][0]
+    assert len(rows) == 3 * per and set(rows[:, 1]) == {1, 2, 3}
+    assert np.allclose(rows[:, 2], SEMI.thickness)
+    # the template's masses make the body weigh its true area (in.sesp sets the data
+    # file's bodies the same way)
+    assert rows[rows[:, 1] == 3, 3].sum() == pytest.approx(SEMI.area, rel=1e-5)  # dump: 6 digits

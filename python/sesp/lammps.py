@@ -43,6 +43,7 @@ import os
 import shutil
 import subprocess
 import sys
+import sysconfig
 import time
 from pathlib import Path
 
@@ -450,14 +451,33 @@ class LammpsRun:
 
 
 def executable(lmp: str | Path | None = None) -> Path:
-    """The LAMMPS executable: ``lmp``, else ``$SESP_LMP``, else ``lmp`` on the PATH
-    (``pip install "sesp[lammps]"`` puts one there)."""
-    found = lmp or os.environ.get("SESP_LMP") or shutil.which("lmp")
+    """The LAMMPS executable: ``lmp``, else ``$SESP_LMP``, else the one the lammps
+    wheel installed beside this Python (``pip install "sesp[lammps]"``), else ``lmp``
+    on the PATH."""
+    beside = Path(sysconfig.get_path("scripts")) / "lmp"
+    found = (
+        lmp
+        or os.environ.get("SESP_LMP")
+        or (str(beside) if beside.exists() else None)
+        or shutil.which("lmp")
+    )
     if not found or not Path(found).exists():
         raise FileNotFoundError(
             "no LAMMPS executable: pip install 'sesp[lammps]', or pass lmp= / set SESP_LMP"
         )
     return Path(found)
+
+
+def _environment(exe: Path) -> dict:
+    """The environment to run ``exe`` in: its MPI library (the mpich wheel's, in the
+    environment's ``lib``) on ``LD_LIBRARY_PATH``."""
+    # beside the executable's environment, or this Python's (a pyenv shim's is not)
+    libs = [exe.resolve().parent.parent / "lib", Path(sys.prefix) / "lib"]
+    env = dict(os.environ)
+    env["LD_LIBRARY_PATH"] = os.pathsep.join(
+        [str(p) for p in libs if p.is_dir()] + [env.get("LD_LIBRARY_PATH", "")]
+    ).rstrip(os.pathsep)
+    return env
 
 
 def run(directory: str | Path, lmp: str | Path | None = None, timeout: float | None = None):
@@ -468,12 +488,7 @@ def run(directory: str | Path, lmp: str | Path | None = None, timeout: float | N
     error line if it fails."""
     d = Path(directory)
     exe = executable(lmp)
-    # beside the executable's environment, or this Python's (a pyenv shim's is not)
-    libs = [exe.resolve().parent.parent / "lib", Path(sys.prefix) / "lib"]
-    env = dict(os.environ)
-    env["LD_LIBRARY_PATH"] = os.pathsep.join(
-        [str(p) for p in libs if p.is_dir()] + [env.get("LD_LIBRARY_PATH", "")]
-    ).rstrip(os.pathsep)
+    env = _environment(exe)
     for f in ("rows.txt", "onset.txt"):
         (d / f).unlink(missing_ok=True)
     t0 = time.perf_counter()
