@@ -162,7 +162,10 @@ def test_semicircles_jam_hypostatic_and_at_rest():
     assert 4.0 < z <= 6.1, z
     frame, cts = run.frames["onset"], run.contacts["onset"]
     force, torque, mean = _net_forces(frame, cts)
-    r = shape.bounding_radius
+    # R of the polyline the run searched contacts with (search_tolerance 1e-3): its
+    # bounding radius includes the chord error, 1.101 against 1.10001
+    searched = sesp.Shape.sesp(2, np.pi, thickness=0.2, tolerance=1e-3)
+    r = searched.bounding_radius
     # |F| ≤ 1e-4 F̄ and |τ| / R ≤ 1e-4 F̄ on every body (the default tolerance)
     assert np.hypot(force[:, 0], force[:, 1]).max() <= 1.0001e-4 * mean
     assert np.abs(torque / r).max() <= 1.0001e-4 * mean

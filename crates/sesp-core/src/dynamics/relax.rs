@@ -4,7 +4,8 @@
 //! so a unit mobility in q moves translation and rotation on the same time scale
 //! (translational mobility μ, rotational μ / g²). Rest is judged on the net force and
 //! torque of every body against the mean contact force: |F| ≤ tol · F̄ and
-//! |τ| / R ≤ tol · F̄ (R the bounding radius), or no contact left at all.
+//! |τ| / R ≤ tol · F̄ (R the bounding radius of the shape as sampled for the run), or
+//! no contact left at all.
 //!
 //! Both relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies

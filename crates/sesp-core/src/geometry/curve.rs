@@ -94,10 +94,9 @@ impl Chart {
         a + u * (b - a)
     }
 
-    /// Polar radius and its first two derivatives at φ.
-    fn radius(&self, phi: f64) -> (f64, f64, f64) {
+    /// Polar radius and its first two derivatives at φ, given (sin φ, cos φ).
+    fn radius(&self, phi: f64, (s, co): (f64, f64)) -> (f64, f64, f64) {
         let c = &self.curve;
-        let (s, co) = phi.sin_cos();
         let r = c.radius_cs(co.abs(), s.abs());
         if c.m == c.n {
             // With u = |cos φ|/A, v = |sin φ| and S = Σ_w (r w)^(n−1) w' (w = u, v):
@@ -113,7 +112,7 @@ impl Chart {
                 let p1 = if dw == 0.0 && rw == 0.0 {
                     0.0
                 } else {
-                    rw.powf(n - 1.0)
+                    super::superellipse::pow(rw, n - 1.0)
                 };
                 sum += p1 * dw;
                 parts[k] = (w, dw, rw, p1);
@@ -145,8 +144,8 @@ impl Chart {
 
     /// The curve point at polar angle φ with its derivatives.
     pub fn jet(&self, phi: f64) -> Jet {
-        let (r, r1, r2) = self.radius(phi);
         let (s, c) = phi.sin_cos();
+        let (r, r1, r2) = self.radius(phi, (s, c));
         Jet {
             p: [r * c, r * s],
             d1: [r1 * c - r * s, r1 * s + r * c],

@@ -35,6 +35,32 @@ pub fn cos_sin_q1(phi: f64) -> (f64, f64) {
     }
 }
 
+/// x^e for x ≥ 0, with the exponents the study's shapes use (n ∈ {0.5, 1, 2, 4} give
+/// e ∈ {0, 0.25, 0.5, 1, 2, 3, 4}) done by multiplications and square roots: `powf`
+/// was 18 % of a semicircle packing's time (perf), and for these it is exact or within
+/// an ulp of it.
+#[inline]
+pub(crate) fn pow(x: f64, e: f64) -> f64 {
+    if e == 1.0 {
+        x
+    } else if e == 2.0 {
+        x * x
+    } else if e == 0.5 {
+        x.sqrt()
+    } else if e == 3.0 {
+        x * x * x
+    } else if e == 4.0 {
+        let x2 = x * x;
+        x2 * x2
+    } else if e == 0.25 {
+        x.sqrt().sqrt()
+    } else if e == 0.0 {
+        1.0
+    } else {
+        x.powf(e)
+    }
+}
+
 impl Superellipse {
     /// Polar radius r(φ) of the curve for φ in the first quadrant.
     pub fn radius_q1(&self, phi: f64) -> f64 {
@@ -49,8 +75,8 @@ impl Superellipse {
         if self.m == self.n {
             // r = (u^n + v^n)^(-1/n), written to stay finite for n up to 1e3 and beyond.
             let (big, small) = if u >= v { (u, v) } else { (v, u) };
-            let q = (small / big).powf(self.n);
-            1.0 / (big * (1.0 + q).powf(1.0 / self.n))
+            let q = pow(small / big, self.n);
+            1.0 / (big * pow(1.0 + q, 1.0 / self.n))
         } else {
             // f(r) = (r u)^n + (r v)^m - 1 is increasing in r; bisect in log r.
             let f = |r: f64| (r * u).powf(self.n) + (r * v).powf(self.m) - 1.0;
