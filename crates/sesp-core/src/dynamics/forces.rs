@@ -11,7 +11,7 @@
 
 use crate::error::Result;
 use crate::geometry::cells::CellGrid;
-use crate::geometry::{contacts, PeriodicBox, Pose, Shape};
+use crate::geometry::{contacts, within, PeriodicBox, Pose, Shape};
 use rayon::prelude::*;
 
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
@@ -48,6 +48,98 @@ pub struct System<'a> {
 }
 
 impl System<'_> {
+    /// [`System::network`] through a pair list: the same contacts in the same order
+    /// (a pair left out cannot touch), rebuilding the list when it is stale.
+    pub fn network_listed(&self, list: &mut PairList) -> Result<Vec<PairContact>> {
+        if list.stale(self) {
+            list.pairs = self.pairs_within(list.skin)?;
+            list.anchor = self.poses.clone();
+            list.pbox = Some(self.pbox);
+            list.builds += 1;
+        }
+        let chunks: Vec<Result<Vec<PairContact>>> = list
+            .pairs
+            .par_chunks(CHUNK * 4)
+            .map(|chunk| {
+                let mut out = Vec::new();
+                for &(i, j) in chunk {
+                    self.pair_contacts(i as usize, j, &mut out)?;
+                }
+                Ok(out)
+            })
+            .collect();
+        let mut all = Vec::new();
+        for c in chunks {
+            all.extend(c?);
+        }
+        Ok(all)
+    }
+
+    /// The pairs i < j whose outlines are within `gap`, ordered by i, then by j.
+    fn pairs_within(&self, gap: f64) -> Result<Vec<(u32, u32)>> {
+        let widest = self
+            .shapes
+            .iter()
+            .map(|s| s.bounding_radius() + s.chord_error())
+            .fold(0.0, f64::max);
+        let mut grid = CellGrid::new(&self.pbox, 2.0 * widest + gap);
+        for (k, p) in self.poses.iter().enumerate() {
+            grid.insert(k as u32, p.x, p.y);
+        }
+        let idx: Vec<usize> = (0..self.poses.len()).collect();
+        let chunks: Vec<Result<Vec<(u32, u32)>>> = idx
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut out = Vec::new();
+                let mut near = Vec::new();
+                for &i in chunk {
+                    let pi = &self.poses[i];
+                    near.clear();
+                    grid.any_near(pi.x, pi.y, |j| {
+                        if j as usize > i {
+                            near.push(j);
+                        }
+                        false
+                    });
+                    near.sort_unstable();
+                    let a = &self.shapes[self.species[i] as usize];
+                    for &j in &near {
+                        let b = &self.shapes[self.species[j as usize] as usize];
+                        let pj = &self.poses[j as usize];
+                        if within(a, pi, b, pj, Some(&self.pbox), gap)? {
+                            out.push((i as u32, j));
+                        }
+                    }
+                }
+                Ok(out)
+            })
+            .collect();
+        let mut all = Vec::new();
+        for c in chunks {
+            all.extend(c?);
+        }
+        Ok(all)
+    }
+
+    /// Appends the contact points of bodies i < j to `out`.
+    fn pair_contacts(&self, i: usize, j: u32, out: &mut Vec<PairContact>) -> Result<()> {
+        let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
+        let a = &self.shapes[self.species[i] as usize];
+        let b = &self.shapes[self.species[j as usize] as usize];
+        let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
+        for c in contacts(a, pi, b, pj, Some(&self.pbox))? {
+            out.push(PairContact {
+                i: i as u32,
+                j,
+                point: c.point,
+                normal: c.normal,
+                depth: c.depth,
+                branch,
+            });
+        }
+        Ok(())
+    }
+
     /// Every contact point of every touching pair, ordered by i, then by j.
     pub fn network(&self) -> Result<Vec<PairContact>> {
         let reach = 2.0
@@ -76,21 +168,8 @@ impl System<'_> {
                         false
                     });
                     near.sort_unstable();
-                    let a = &self.shapes[self.species[i] as usize];
                     for &j in &near {
-                        let pj = &self.poses[j as usize];
-                        let b = &self.shapes[self.species[j as usize] as usize];
-                        let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
-                        for c in contacts(a, pi, b, pj, Some(&self.pbox))? {
-                            out.push(PairContact {
-                                i: i as u32,
-                                j,
-                                point: c.point,
-                                normal: c.normal,
-                                depth: c.depth,
-                                branch,
-                            });
-                        }
+                        self.pair_contacts(i, j, &mut out)?;
                     }
                 }
                 Ok(out)
@@ -101,6 +180,48 @@ impl System<'_> {
             all.extend(c?);
         }
         Ok(all)
+    }
+}
+
+/// The pairs that can touch before some body has moved by half a skin: a Verlet list
+/// for [`System::network_listed`]. Built from the cell grid with the exact outlines
+/// (pairs within `skin` of each other, [`within`]), it is rebuilt when a body's
+/// fastest-moving point (|Δx| + R |Δθ|) has travelled more than `skin` / 2 since: two
+/// bodies that were `skin` apart cannot have met before. Near jamming the bodies barely
+/// move, so most evaluations skip the broad phase and every non-touching pair.
+#[derive(Debug, Clone, Default)]
+pub struct PairList {
+    skin: f64,
+    pairs: Vec<(u32, u32)>,
+    anchor: Vec<Pose>,
+    pbox: Option<PeriodicBox>,
+    /// Lists built so far (for the benchmarks and tests).
+    pub builds: u64,
+}
+
+impl PairList {
+    /// An empty list with this skin (built at the first use).
+    pub fn new(skin: f64) -> Self {
+        PairList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    fn stale(&self, sys: &System) -> bool {
+        if self.pbox != Some(sys.pbox) || self.anchor.len() != sys.poses.len() {
+            return true;
+        }
+        let half = 0.5 * self.skin;
+        sys.poses
+            .iter()
+            .zip(&self.anchor)
+            .zip(sys.species)
+            .any(|((p, q), &s)| {
+                let d = sys.pbox.wrap([p.x - q.x, p.y - q.y]);
+                let r = sys.shapes[s as usize].bounding_radius();
+                d[0].hypot(d[1]) + r * (p.angle - q.angle).abs() > half
+            })
     }
 }
 

@@ -8,6 +8,6 @@ pub mod forces;
 pub mod pack;
 pub mod relax;
 
-pub use forces::{hertz, Forces, PairContact, System};
+pub use forces::{hertz, Forces, PairContact, PairList, System};
 pub use pack::{finished, pack, rattlers, resume, start, Frame, PackSpec, Packing, Row};
 pub use relax::{relax, RelaxOutcome, RelaxSpec, Relaxer};

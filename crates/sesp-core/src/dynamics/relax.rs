@@ -12,7 +12,7 @@
 //! through each other. The overdamped step is accepted only if the energy does not
 //! rise (else the step halves), so the energy is monotone.
 
-use super::forces::{hertz, Forces, System};
+use super::forces::{hertz, Forces, PairList, System};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::Pose;
 
@@ -174,8 +174,8 @@ impl Stall {
 
 type Net = Vec<super::forces::PairContact>;
 
-fn evaluate(sys: &System, k: f64) -> Result<(Forces, usize, Net)> {
-    let net = sys.network()?;
+fn evaluate(sys: &System, k: f64, list: &mut PairList) -> Result<(Forces, usize, Net)> {
+    let net = sys.network_listed(list)?;
     let f = hertz(&net, &sys.poses, k);
     Ok((f, net.len(), net))
 }
@@ -247,7 +247,10 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
     let area = sys.pbox.lx * sys.pbox.ly;
     let (g, r) = body_scales(sys);
     let k = spec.stiffness;
-    let (mut f, mut nc, mut net) = evaluate(sys, k)?;
+    // Pairs further apart than ten steps' worst move are left out until someone has
+    // moved five (the list is rebuilt then): same contacts, far fewer pair tests.
+    let mut list = PairList::new(10.0 * spec.max_move);
+    let (mut f, mut nc, mut net) = evaluate(sys, k, &mut list)?;
     let mut steps = 0u64;
     let mut stall = Stall::new(spec.stall_window);
     let mut stalled = false;
@@ -267,7 +270,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                 loop {
                     let trial = advance(&sys.poses, &v, &g, step);
                     let old = std::mem::replace(&mut sys.poses, trial);
-                    let (f2, nc2, net2) = evaluate(sys, k)?;
+                    let (f2, nc2, net2) = evaluate(sys, k, &mut list)?;
                     if f2.energy <= f.energy {
                         f = f2;
                         nc = nc2;
@@ -358,7 +361,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                 let step = dt.min(spec.max_move / speed.max(1e-300));
                 sys.poses = advance(&sys.poses, &v, &g, step);
                 wrap(sys);
-                let (f2, nc2, net2) = evaluate(sys, k)?;
+                let (f2, nc2, net2) = evaluate(sys, k, &mut list)?;
                 f = f2;
                 nc = nc2;
                 net = net2;

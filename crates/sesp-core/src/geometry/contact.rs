@@ -122,6 +122,37 @@ fn on_curves(
     closest_points(&sa, &sb, s0, t0)
 }
 
+/// Whether the two thick shapes come within `gap` of each other (overlapping pairs
+/// included), allowing for the chord errors as [`contacts`] does: a pair for which this
+/// is false has no contacts until the bodies' points have moved by `gap` in all. The
+/// dynamics keeps its pair list by it.
+pub fn within(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    gap: f64,
+) -> Result<bool> {
+    let slack = a.chord_error() + b.chord_error();
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack + gap)? else {
+        return Ok(false);
+    };
+    let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
+    if disk(a) && disk(b) {
+        let (x, y) = (f.iso.translation.x, f.iso.translation.y);
+        return Ok(x.hypot(y) < f.margin + gap);
+    }
+    Ok(find_near(
+        a.capsules(),
+        b.capsules(),
+        &f.rel,
+        f.margin + slack + gap,
+        true,
+        |_, _, _| true,
+    ))
+}
+
 /// Every contact between the two thick shapes (empty when they do not overlap).
 pub fn contacts(
     a: &Shape,
