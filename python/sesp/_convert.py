@@ -22,6 +22,22 @@ def real(name: str, value: object) -> float:
     return float(value)
 
 
+def fraction(name: str, value: object) -> float:
+    """A real number strictly between 0 and 1 (a packing fraction or an increment)."""
+    v = real(name, value)
+    if not 0 < v < 1:
+        raise ParameterError(f"{name} = {v!r} is out of range: 0 < {name} < 1")
+    return v
+
+
+def positive(name: str, value: object) -> float:
+    """A finite real number > 0 (a stiffness, a tolerance, a time step)."""
+    v = real(name, value)
+    if not (math.isfinite(v) and v > 0):
+        raise ParameterError(f"{name} = {v!r} must be finite and > 0")
+    return v
+
+
 def angle(name: str, value: object) -> float:
     """An angle in radians; strings may say '180deg', '90°', '1.5rad' or 'pi/2'."""
     if isinstance(value, str):

@@ -154,18 +154,14 @@ def write_lammps(
         raise ParameterError("configuration must be a sesp.Configuration")
     spacing = _spacing(spacing)
     for name, v in (("phi_step", phi_step), ("precision", precision), ("phi_max", phi_max)):
-        v = _convert.real(name, v)
-        if not 0 < v < 1:
-            raise ParameterError(f"{name} = {v!r} is out of range: 0 < {name} < 1")
+        _convert.fraction(name, v)
     for name, v in (
         ("stiffness", stiffness),
         ("onset_pressure", onset_pressure),
         ("damping", damping),
         ("ke_rest", ke_rest),
     ):
-        v = _convert.real(name, v)
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"{name} = {v!r} must be finite and > 0")
+        _convert.positive(name, v)
     steps = _convert.count("max_steps", max_steps)
     conf = configuration
     shapes = conf.shapes
@@ -178,9 +174,7 @@ def write_lammps(
         thin = min(s.thickness for s in shapes)
         k_eff = 1.5 * stiffness * math.sqrt(0.05 * thin)
         dt = 0.05 * 2 * math.pi * math.sqrt(min(mass) / k_eff)
-    dt = _convert.real("dt", dt)
-    if not (math.isfinite(dt) and dt > 0):
-        raise ParameterError(f"dt = {dt!r} must be finite and > 0")
+    dt = _convert.positive("dt", dt)
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     for k, c in enumerate(chains):

@@ -318,9 +318,7 @@ def pack(
         ("precision", precision),
         ("phi_max", phi_max),
     ):
-        v = _convert.real(name, v)
-        if not 0 < v < 1:
-            raise ParameterError(f"{name} = {v!r} is out of range: 0 < {name} < 1")
+        _convert.fraction(name, v)
     for name, v in (
         ("stiffness", stiffness),
         ("tolerance", tolerance),
@@ -329,9 +327,7 @@ def pack(
         ("search_tolerance", search_tolerance),
         ("dt_factor", dt_factor),
     ):
-        v = _convert.real(name, v)
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"{name} = {v!r} must be finite and > 0")
+        _convert.positive(name, v)
     if relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)

@@ -68,11 +68,7 @@ impl System<'_> {
                 Ok(out)
             })
             .collect();
-        let mut all = Vec::new();
-        for c in chunks {
-            all.extend(c?);
-        }
-        Ok(all)
+        joined(chunks)
     }
 
     /// The pairs i < j whose outlines are within `gap`, ordered by i, then by j.
@@ -82,12 +78,32 @@ impl System<'_> {
             .iter()
             .map(|s| s.bounding_radius() + s.chord_error())
             .fold(0.0, f64::max);
-        let mut grid = CellGrid::new(&self.pbox, 2.0 * widest + gap);
+        self.sweep(2.0 * widest + gap, |i, j, out| {
+            let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
+            let a = &self.shapes[self.species[i] as usize];
+            let b = &self.shapes[self.species[j as usize] as usize];
+            if within(a, pi, b, pj, Some(&self.pbox), gap)? {
+                out.push((i as u32, j));
+            }
+            Ok(())
+        })
+    }
+
+    /// Calls `visit(i, j, out)` for every pair i < j of bodies whose origins the cell
+    /// grid of `reach` puts near each other, in parallel over fixed chunks of i, and
+    /// joins what the visits appended in order of i, then of j: the same bits for any
+    /// thread count.
+    fn sweep<T: Send>(
+        &self,
+        reach: f64,
+        visit: impl Fn(usize, u32, &mut Vec<T>) -> Result<()> + Sync,
+    ) -> Result<Vec<T>> {
+        let mut grid = CellGrid::new(&self.pbox, reach);
         for (k, p) in self.poses.iter().enumerate() {
             grid.insert(k as u32, p.x, p.y);
         }
         let idx: Vec<usize> = (0..self.poses.len()).collect();
-        let chunks: Vec<Result<Vec<(u32, u32)>>> = idx
+        let chunks: Vec<Result<Vec<T>>> = idx
             .par_chunks(CHUNK)
             .map(|chunk| {
                 let mut out = Vec::new();
@@ -102,23 +118,14 @@ impl System<'_> {
                         false
                     });
                     near.sort_unstable();
-                    let a = &self.shapes[self.species[i] as usize];
                     for &j in &near {
-                        let b = &self.shapes[self.species[j as usize] as usize];
-                        let pj = &self.poses[j as usize];
-                        if within(a, pi, b, pj, Some(&self.pbox), gap)? {
-                            out.push((i as u32, j));
-                        }
+                        visit(i, j, &mut out)?;
                     }
                 }
                 Ok(out)
             })
             .collect();
-        let mut all = Vec::new();
-        for c in chunks {
-            all.extend(c?);
-        }
-        Ok(all)
+        joined(chunks)
     }
 
     /// Appends the contact points of bodies i < j to `out`.
@@ -148,38 +155,7 @@ impl System<'_> {
                 .iter()
                 .map(|s| s.bounding_radius())
                 .fold(0.0, f64::max);
-        let mut grid = CellGrid::new(&self.pbox, reach);
-        for (k, p) in self.poses.iter().enumerate() {
-            grid.insert(k as u32, p.x, p.y);
-        }
-        let idx: Vec<usize> = (0..self.poses.len()).collect();
-        let chunks: Vec<Result<Vec<PairContact>>> = idx
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut out = Vec::new();
-                let mut near = Vec::new();
-                for &i in chunk {
-                    let pi = &self.poses[i];
-                    near.clear();
-                    grid.any_near(pi.x, pi.y, |j| {
-                        if j as usize > i {
-                            near.push(j);
-                        }
-                        false
-                    });
-                    near.sort_unstable();
-                    for &j in &near {
-                        self.pair_contacts(i, j, &mut out)?;
-                    }
-                }
-                Ok(out)
-            })
-            .collect();
-        let mut all = Vec::new();
-        for c in chunks {
-            all.extend(c?);
-        }
-        Ok(all)
+        self.sweep(reach, |i, j, out| self.pair_contacts(i, j, out))
     }
 }
 
@@ -223,6 +199,15 @@ impl PairList {
                 d[0].hypot(d[1]) + r * (p.angle - q.angle).abs() > half
             })
     }
+}
+
+/// The parallel chunks' results in order, or the first error.
+fn joined<T>(chunks: Vec<Result<Vec<T>>>) -> Result<Vec<T>> {
+    let mut all = Vec::new();
+    for c in chunks {
+        all.extend(c?);
+    }
+    Ok(all)
 }
 
 /// Forces, torques and the observables of one network.
