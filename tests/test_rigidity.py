@@ -157,6 +157,29 @@ def test_random_multigraphs_match_generic_rank(k, l):  # noqa: E741
         assert clusters_by_game(n, shuffled, r2) == clusters_by_game(n, bars, r)
 
 
+def test_large_contact_graphs_match_generic_rank():
+    """Random geometric body-bar graphs big enough that rigid clusters form, grow and
+    merge mid-game (each is contracted as it is found): the independent count is the
+    generic rank, and reordering the bars changes neither the count nor the clusters."""
+    rng = np.random.default_rng(11)
+    for n, degree in ((120, 5.0), (150, 7.0), (150, 9.0)):
+        side = math.sqrt(n)
+        p = rng.random((n, 2)) * side
+        d = p[:, None] - p[None]
+        d -= side * np.round(d / side)
+        i, j = np.nonzero(np.triu((d**2).sum(-1) < degree / math.pi, 1))
+        bars = np.repeat(np.column_stack([i, j]), rng.integers(1, 4, len(i)), axis=0)
+        bars = bars[rng.permutation(len(bars))].tolist()
+        r = pebble_game(n, bars)
+        assert count(r) == rank(body_bar_matrix(n, bars, rng)), (n, degree)
+        assert r.cluster_sizes[0] > 10  # clusters did form
+        perm = rng.permutation(len(bars))
+        shuffled = [bars[q] for q in perm]
+        r2 = pebble_game(n, shuffled)
+        assert count(r2) == count(r)
+        assert clusters_by_game(n, shuffled, r2) == clusters_by_game(n, bars, r)
+
+
 def triangular_lattice(side):
     idx = np.arange(side * side).reshape(side, side)
     r, c = np.meshgrid(np.arange(side), np.arange(side), indexing="ij")

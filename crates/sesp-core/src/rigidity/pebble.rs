@@ -11,11 +11,15 @@
 //! edge). With l pebbles pinned on the two ends of an independent edge (l + 1 cannot be
 //! gathered when the edge lies in a tight set), a vertex belongs to the edge's cluster
 //! iff no free pebble can be drawn to it (Jacobs & Hendrickson's test); the search grows
-//! outward from the edge through vertices that pass it. For l ≤ k two tight sets that
-//! share a vertex are tight together, so clusters are vertex-disjoint: then they are
-//! tracked while edges are inserted (Lee & Streinu's component game), which rejects an
-//! edge inside a known cluster without any search. For l > k (bar-joint) clusters may
-//! share hinge vertices and are found after the game.
+//! outward from the edge through vertices that pass it.
+//!
+//! For l = k (body-bar) a rigid cluster is itself a rigid body, and its vertices hold
+//! exactly one vertex's k pebbles less the edges leaving it: so each cluster is
+//! contracted to one vertex as soon as a redundant bar reveals it (Lee & Streinu's
+//! component game, taken one step further). Bars inside a cluster are then rejected
+//! without a search, and pebble searches cross it in one step instead of walking its
+//! internal trees, which made the game superlinear in N before. For l ≠ k clusters are
+//! found after the game (for l > k, bar-joint, they may share hinge vertices).
 
 use crate::error::{Result, SespError};
 
@@ -39,18 +43,28 @@ pub struct PebbleGame {
 }
 
 struct Game {
+    /// Free pebbles per vertex (per cluster root once clusters are contracted).
     pebbles: Vec<u32>,
     /// Directed edges out of each vertex (edge ids).
     out: Vec<Vec<u32>>,
+    /// Independent edges at each vertex, either direction (edge ids).
+    adj: Vec<Vec<u32>>,
     /// Covering vertex (tail) and other end (head) of each independent edge.
     tail: Vec<u32>,
     head: Vec<u32>,
+    /// Union-find parent: a contracted cluster's vertices point (eventually) at its root.
+    parent: Vec<u32>,
     /// Search marks, valid when equal to `epoch`.
     seen: Vec<u32>,
     epoch: u32,
     /// Parent edge of each vertex in the current search (for path reversal).
     via: Vec<u32>,
     stack: Vec<u32>,
+    /// Per vertex, scratch for `cluster_of` (0 unknown, 1 rigid, 2 floppy, 3 on
+    /// search) and `contract` (4 inside); zero between calls.
+    status: Vec<u8>,
+    /// Pebbles per vertex at the start.
+    k: u32,
 }
 
 impl Game {
@@ -58,12 +72,16 @@ impl Game {
         Game {
             pebbles: vec![k; n],
             out: vec![Vec::new(); n],
+            adj: vec![Vec::new(); n],
             tail: vec![NONE; edges],
             head: vec![NONE; edges],
+            parent: (0..n as u32).collect(),
             seen: vec![0; n],
             epoch: 0,
             via: vec![NONE; n],
             stack: Vec::new(),
+            status: vec![0; n],
+            k,
         }
     }
 
@@ -73,6 +91,16 @@ impl Game {
             self.seen.iter_mut().for_each(|s| *s = 0);
             self.epoch = 1;
         }
+    }
+
+    /// The root of `v`'s contracted cluster (`v` itself if in none), halving paths.
+    fn find(&mut self, mut v: u32) -> u32 {
+        while self.parent[v as usize] != v {
+            let up = self.parent[self.parent[v as usize] as usize];
+            self.parent[v as usize] = up;
+            v = up;
+        }
+        v
     }
 
     /// Finds a free pebble reachable from `s` on a vertex other than `u`, `v` and
@@ -153,54 +181,29 @@ impl Game {
         self.tail[e as usize] = t;
         self.head[e as usize] = h;
         self.out[t as usize].push(e);
+        self.adj[u as usize].push(e);
+        self.adj[v as usize].push(e);
     }
 
     /// With at most l pebbles gatherable on (u, v) (now gathered there), the vertices
-    /// rigidly attached to them: those from which no free pebble can be reached.
-    /// `adj` is the undirected adjacency of the independent edges. With vertex-disjoint
-    /// clusters (`comp` given), a known cluster with one rigid vertex is rigid whole,
-    /// so its other vertices need no search.
-    fn cluster_of(
-        &mut self,
-        u: u32,
-        v: u32,
-        adj: &[Vec<u32>],
-        status: &mut [u8],
-        comp: Option<&[u32]>,
-    ) -> Vec<u32> {
-        // status: 0 unknown, 1 rigid (cannot reach a free pebble), 2 floppy, 3 on search
+    /// rigidly attached to them: those from which no free pebble can be reached. The
+    /// search grows outward from u and v along independent edges and tests each
+    /// neighbour of the rigid set found so far.
+    fn cluster_of(&mut self, u: u32, v: u32) -> Vec<u32> {
+        let mut status = std::mem::take(&mut self.status);
         let mut members = vec![u, v];
-        let mut rigid_labels: Vec<u32> = Vec::new();
-        let note = |w: u32, rigid_labels: &mut Vec<u32>| {
-            if let Some(c) = comp {
-                let k = c[w as usize];
-                if k != NONE && !rigid_labels.contains(&k) {
-                    rigid_labels.push(k);
-                }
-            }
-        };
         status[u as usize] = 1;
         status[v as usize] = 1;
-        note(u, &mut rigid_labels);
-        note(v, &mut rigid_labels);
         let mut queue = vec![u, v];
         let mut touched = vec![u, v];
         let mut visited: Vec<u32> = Vec::new();
         let mut stack: Vec<u32> = Vec::new();
         while let Some(x) = queue.pop() {
-            for &w in &adj[x as usize] {
+            for &e in &self.adj[x as usize] {
+                let t = self.tail[e as usize];
+                let w = if t == x { self.head[e as usize] } else { t };
                 if status[w as usize] != 0 {
                     continue;
-                }
-                if let Some(c) = comp {
-                    let k = c[w as usize];
-                    if k != NONE && rigid_labels.contains(&k) {
-                        status[w as usize] = 1;
-                        members.push(w);
-                        queue.push(w);
-                        touched.push(w);
-                        continue;
-                    }
                 }
                 // DFS from w along directed edges for a free pebble or a floppy vertex.
                 visited.clear();
@@ -211,8 +214,8 @@ impl Game {
                 let mut free = self.pebbles[w as usize] > 0;
                 while !free {
                     let Some(y) = stack.pop() else { break };
-                    for &e in &self.out[y as usize] {
-                        let z = self.head[e as usize];
+                    for &f in &self.out[y as usize] {
+                        let z = self.head[f as usize];
                         match status[z as usize] {
                             0 => {
                                 if self.pebbles[z as usize] > 0 {
@@ -244,7 +247,6 @@ impl Game {
                         members.push(z);
                         queue.push(z);
                         touched.push(z);
-                        note(z, &mut rigid_labels);
                     }
                 }
             }
@@ -252,7 +254,73 @@ impl Game {
         for &z in &touched {
             status[z as usize] = 0;
         }
+        self.status = status;
         members
+    }
+
+    /// Contracts a rigid cluster (roots `members`, found by `cluster_of` with l = k)
+    /// into one vertex. A rigid cluster of bodies is a rigid body: with l = k its
+    /// vertices hold k − (edges out of it) pebbles together, exactly a vertex's
+    /// budget, so the game goes on on the contracted graph. Its internal edges leave
+    /// the lists, and later searches cross the cluster in one step instead of walking
+    /// its spanning trees.
+    fn contract(&mut self, members: &[u32]) {
+        let r = *members
+            .iter()
+            .max_by_key(|&&m| self.adj[m as usize].len())
+            .expect("a cluster has vertices");
+        for &m in members {
+            self.status[m as usize] = 4;
+        }
+        let inside = |st: &[u8], x: u32| st[x as usize] == 4;
+        let mut pebbles = 0;
+        let mut out = Vec::new();
+        for &m in members {
+            pebbles += self.pebbles[m as usize];
+            self.pebbles[m as usize] = 0;
+            for e in std::mem::take(&mut self.out[m as usize]) {
+                if !inside(&self.status, self.head[e as usize]) {
+                    self.tail[e as usize] = r;
+                    out.push(e);
+                }
+            }
+        }
+        debug_assert_eq!(
+            pebbles as usize + out.len(),
+            self.k as usize,
+            "a contracted cluster holds a vertex's pebble budget"
+        );
+        self.pebbles[r as usize] = pebbles;
+        self.out[r as usize] = out;
+        let mut adj = std::mem::take(&mut self.adj[r as usize]);
+        adj.retain(|&e| {
+            !(inside(&self.status, self.tail[e as usize])
+                && inside(&self.status, self.head[e as usize]))
+        });
+        for &m in members {
+            if m == r {
+                continue;
+            }
+            for e in std::mem::take(&mut self.adj[m as usize]) {
+                let (t, h) = (self.tail[e as usize], self.head[e as usize]);
+                match (inside(&self.status, t), inside(&self.status, h)) {
+                    (true, true) => {}
+                    (true, false) => {
+                        self.tail[e as usize] = r;
+                        adj.push(e);
+                    }
+                    _ => {
+                        self.head[e as usize] = r;
+                        adj.push(e);
+                    }
+                }
+            }
+            self.parent[m as usize] = r;
+        }
+        self.adj[r as usize] = adj;
+        for &m in members {
+            self.status[m as usize] = 0;
+        }
     }
 }
 
@@ -292,60 +360,51 @@ fn check(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<()> {
 pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<PebbleGame> {
     check(n, bars, k, l)?;
     let mut g = Game::new(n, bars.len(), k);
-    let disjoint = l <= k;
-    let mut comp = vec![NONE; n];
     let mut independent = vec![false; bars.len()];
-    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut status = vec![0u8; n];
-    let mut next_label = 0u32;
-    // With vertex-disjoint clusters, a failed insertion proves its ends lie in a tight
-    // set: that cluster is found there and then, so later bars inside it are rejected
-    // without a search. (Finding clusters after every accepted bar instead costs a full
-    // search of the growing cluster each time.) Labels found this way can only grow:
-    // the final pass below completes them.
-    let mut label = |g: &mut Game, comp: &mut [u32], adj: &[Vec<u32>], u: u32, v: u32| {
-        let members = g.cluster_of(u, v, adj, &mut status, Some(comp));
-        for m in members {
-            comp[m as usize] = next_label;
-        }
-        next_label += 1;
-    };
-    for (e, &[u, v]) in bars.iter().enumerate() {
-        if disjoint && comp[u as usize] != NONE && comp[u as usize] == comp[v as usize] {
-            continue;
-        }
-        if !g.gather(u, v, l + 1) {
-            if disjoint {
-                label(&mut g, &mut comp, &adj, u, v);
-            }
-            continue;
-        }
-        independent[e] = true;
-        g.cover(e as u32, u, v);
-        adj[u as usize].push(v);
-        adj[v as usize].push(u);
-    }
-    if disjoint {
-        for (e, &[u, v]) in bars.iter().enumerate() {
-            let known = comp[u as usize] != NONE && comp[u as usize] == comp[v as usize];
-            if independent[e] && !known && !g.gather(u, v, l + 1) {
-                label(&mut g, &mut comp, &adj, u, v);
-            }
-        }
-    }
-    let n_indep = independent.iter().filter(|&&b| b).count() as u64;
-    let floppy_modes = k as u64 * n as u64 - n_indep;
-
-    // Raw labels per bar.
+    // Raw cluster label per bar.
     let mut raw = vec![NONE; bars.len()];
-    if disjoint {
+    let mut next_label = 0u32;
+    if l == k {
+        // A failed insertion proves its ends lie in a tight set: that cluster is found
+        // there and then and contracted, so later bars inside it are redundant without
+        // a search, and searches through it take one step.
         for (e, &[u, v]) in bars.iter().enumerate() {
-            if comp[u as usize] != NONE && comp[u as usize] == comp[v as usize] {
-                raw[e] = comp[u as usize];
+            let (ru, rv) = (g.find(u), g.find(v));
+            if ru == rv {
+                continue;
+            }
+            if g.gather(ru, rv, l + 1) {
+                independent[e] = true;
+                g.cover(e as u32, ru, rv);
+            } else {
+                let members = g.cluster_of(ru, rv);
+                g.contract(&members);
             }
         }
+        // Tight sets that no redundant bar revealed.
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            let (ru, rv) = (g.find(u), g.find(v));
+            if independent[e] && ru != rv && !g.gather(ru, rv, l + 1) {
+                let members = g.cluster_of(ru, rv);
+                g.contract(&members);
+            }
+        }
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            let ru = g.find(u);
+            if ru == g.find(v) {
+                raw[e] = ru;
+            }
+        }
+        next_label = n as u32;
     } else {
-        // Incidence lists of all bars, to label every bar inside a found cluster.
+        for (e, &[u, v]) in bars.iter().enumerate() {
+            if g.gather(u, v, l + 1) {
+                independent[e] = true;
+                g.cover(e as u32, u, v);
+            }
+        }
+        // Clusters after the game: for l > k (bar-joint) they may share hinge
+        // vertices. Incidence lists of all bars, to label every bar inside one.
         let mut inc: Vec<Vec<u32>> = vec![Vec::new(); n];
         for (e, &[u, v]) in bars.iter().enumerate() {
             inc[u as usize].push(e as u32);
@@ -360,7 +419,7 @@ pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<Pebble
             if g.gather(u, v, l + 1) {
                 continue; // in no tight set
             }
-            let members = g.cluster_of(u, v, &adj, &mut status, None);
+            let members = g.cluster_of(u, v);
             for &m in &members {
                 inside[m as usize] = true;
             }
@@ -378,6 +437,9 @@ pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<Pebble
             next_label += 1;
         }
     }
+    let n_indep = independent.iter().filter(|&&b| b).count() as u64;
+    let floppy_modes = k as u64 * n as u64 - n_indep;
+
     // Vertices per raw cluster, then renumber by size (desc), ties by first bar.
     let mut verts: Vec<Vec<u32>> = vec![Vec::new(); next_label as usize];
     let mut first_bar = vec![usize::MAX; next_label as usize];
