@@ -140,6 +140,18 @@ def network_rigidity(
     pairs: npt.NDArray[np.int64],
     branch: npt.NDArray[np.float64],
     box: tuple[float, float],
+    sliding: list[bool] | None = None,
+) -> dict[str, Any]: ...
+def network_rigidity_matrix(
+    disk: list[bool],
+    centres: npt.NDArray[np.float64],
+    pairs: npt.NDArray[np.int64],
+    branch: npt.NDArray[np.float64],
+    point: npt.NDArray[np.float64],
+    normal: npt.NDArray[np.float64],
+    box: tuple[float, float],
+    tol: float,
+    sliding: list[bool] | None = None,
 ) -> dict[str, Any]: ...
 def wrapping(
     n_bodies: int,

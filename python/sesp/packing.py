@@ -139,9 +139,10 @@ class PackingRun:
         #: particles for the density reached); rcp is then NaN unless reached before
         self.box_limited = bool(raw["box_limited"])
 
-    def rigidity(self, label: str | None = None):
-        """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`); by default
-        ``"rlp"``, or ``"onset"`` where no rigid cluster spanned."""
+    def rigidity(self, label: str | None = None, method: str = "pebble", tol: float = 1e-8):
+        """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`, with its
+        ``method`` and ``tol``); by default ``"rlp"``, or ``"onset"`` where no rigid
+        cluster spanned."""
         from .rigidity import analyse
 
         if label is None:
@@ -150,7 +151,7 @@ class PackingRun:
             raise ParameterError(
                 f"label = {label!r}: frames with contacts are {list(self.contacts)}"
             )
-        return analyse(self.frames[label], self.contacts[label])
+        return analyse(self.frames[label], self.contacts[label], method=method, tol=tol)
 
     def write_gsd(self, path: str | Path) -> Path:
         """Writes every frame as a GSD trajectory in order of packing fraction (start,

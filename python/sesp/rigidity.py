@@ -4,7 +4,12 @@
 bars allowed). (3, 3) is the count of body-bar frameworks in the plane (each body has
 3 degrees of freedom; Tay's theorem: generically rigid iff the count holds), (2, 3)
 that of bar-joint frameworks (Laman). The engine is Rust (Jacobs & Hendrickson's game
-with Lee & Streinu's component tracking where clusters are vertex-disjoint).
+with each (3, 3) rigid cluster contracted to one body as soon as it is found).
+
+``analyse(conf, contacts, method="pebble")`` turns a packing's contacts into bars and
+finds its rigid clusters; ``method="matrix"`` uses the numerical rank of the rigidity
+matrix of the actual geometry instead of the count (a check where geometry is not
+generic: contact normals on a circular arc all pass through its centre).
 
 ``floppy_modes`` counts every zero mode, including the l trivial rigid motions of the
 whole framework in the free plane (3 for both games); in a periodic box only the 2
@@ -16,8 +21,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import polars as pl
 
 from . import _sesp
+from ._convert import fraction
 from .errors import ParameterError
 
 
@@ -62,6 +69,46 @@ class PebbleResult:
         return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
 
 
+@dataclass(frozen=True)
+class MatrixResult:
+    """Outcome of the rigidity-matrix method (``analyse(..., method="matrix")``).
+
+    Attributes:
+        rank: numerical rank of the rigidity matrix (the independent bars).
+        floppy_modes: d * n_bodies - rank (d = 3 per body, 2 per disk joint), trivial
+            motions included as in :class:`PebbleResult`. On the torus the trivial
+            ones are the 2 translations.
+        bar_cluster, body_cluster, cluster_sizes: as in :class:`PebbleResult`; a
+            bar is in a cluster iff its two bodies move as one rigid body in every
+            zero mode.
+        gap: (largest singular value counted as zero, smallest counted as non-zero),
+            both over the largest: orders of magnitude apart means a clear rank.
+        motion_gap: (largest relative motion of a pair called mutually rigid,
+            smallest of a pair called not), over the zero modes (unit vectors; the cut
+            is at 1e-6): orders of magnitude apart means clear clusters.
+        tol: the relative singular value below which a mode counts as zero.
+    """
+
+    rank: int
+    floppy_modes: int
+    bar_cluster: np.ndarray
+    body_cluster: np.ndarray
+    cluster_sizes: np.ndarray
+    gap: tuple[float, float]
+    motion_gap: tuple[float, float]
+    tol: float
+
+    @property
+    def n_clusters(self) -> int:
+        """Number of rigid clusters."""
+        return len(self.cluster_sizes)
+
+    def largest_cluster_fraction(self) -> float:
+        """Bodies in the largest rigid cluster over all bodies (0 when there is none)."""
+        n = len(self.body_cluster)
+        return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
+
+
 def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  # noqa: E741
     """The (k, l) pebble game on ``n_bodies`` bodies joined by ``bars`` (an (E, 2)
     integer array of body indices; parallel bars allowed). See :class:`PebbleResult`."""
@@ -94,13 +141,14 @@ class RigidityAnalysis:
     """Rigid clusters of a packing's contact network (see :func:`analyse`).
 
     Attributes:
-        game: the pebble game on the non-rattlers' bars.
+        game: the pebble game (:class:`PebbleResult`) or the rigidity matrix
+            (:class:`MatrixResult`) on the non-rattlers' bars.
         rattler: bool per body, removed before the game.
         wraps: per cluster, (wraps along x, wraps along y) the periodic box.
         bars: the (E, 2) bars played.
     """
 
-    game: PebbleResult
+    game: PebbleResult | MatrixResult
     rattler: np.ndarray
     wraps: list
     bars: np.ndarray
@@ -115,25 +163,78 @@ class RigidityAnalysis:
         return tuple(self.wraps[0]) if self.wraps else (False, False)
 
 
-def analyse(conf, contacts) -> RigidityAnalysis:
-    """Rigid clusters of a frictionless packing: each contact point is a bar (a pair
-    touching at two points gives two bars); bodies with fewer than 3 (disks) or 4
-    contacts are rattlers, removed iteratively (removing one may make its neighbours
+def analyse(
+    conf, contacts, method: str = "pebble", tol: float = 1e-8, friction: bool = False
+) -> RigidityAnalysis:
+    """Rigid clusters of a packing (frictionless by default): each contact point is a
+    bar (a pair touching at two points gives two bars); bodies with fewer than 3 (disks)
+    or 4 contacts are rattlers, removed iteratively (removing one may make its neighbours
     rattlers). All-disk packings play the (2, 3) game on the centres with one bar per
     touching pair (a disk's rotation is decoupled); others the (3, 3) body-bar game.
 
     ``conf`` is a :class:`~sesp.Configuration`, ``contacts`` its contact table
-    (``PackingRun.contacts[label]``: columns i, j, bx, by)."""
+    (``PackingRun.contacts[label]``: columns i, j, bx, by, and for the matrix method
+    x, y, nx, ny).
+
+    ``method="pebble"`` (default) counts (milliseconds at 10^4 bodies);
+    ``method="matrix"`` takes the numerical rank and null space of the rigidity matrix
+    of this geometry (each bar along its contact normal through its contact point;
+    dense SVD, O((3N)^3): 0.5 s at 300 bodies, 4 s at 600, limited to 3 000). ``tol`` is
+    the matrix method's relative singular value below which a mode counts as zero;
+    ``game.gap`` reports how clear the rank was.
+
+    ``friction=True`` analyses a frictional packing: a contact that does not slide holds
+    the relative motion at its point along the normal and the tangent (two bars), a
+    sliding one (``sliding`` column true; without the column no contact slides) only
+    along the normal (one bar). Tangential forces couple rotation, so disks are bodies
+    like any other ((3, 3) game), and a body with fewer than 2 contacts is a rattler."""
+    if method not in ("pebble", "matrix"):
+        raise ParameterError(f"method = {method!r} must be 'pebble' or 'matrix'")
+    if not isinstance(friction, bool):
+        raise ParameterError(f"friction = {friction!r} must be True or False")
+    sliding = None
+    if friction:
+        sliding = (
+            contacts["sliding"].cast(pl.Boolean).to_list()
+            if "sliding" in contacts.columns
+            else [False] * len(contacts)
+        )
     pairs = contacts.select("i", "j").to_numpy().astype(np.int64).reshape(-1, 2)
     branch = contacts.select("bx", "by").to_numpy().astype(np.float64).reshape(-1, 2)
     is_disk = [len(s.vertices) == 1 for s in conf.shapes]
     disk = [is_disk[int(k)] for k in conf.species]
-    disks = all(disk)
-    raw = _sesp.network_rigidity(
+    k, l = (2, 3) if all(disk) and not friction else (3, 3)  # noqa: E741
+    if method == "pebble":
+        raw = _sesp.network_rigidity(
+            disk,
+            np.ascontiguousarray(pairs),
+            np.ascontiguousarray(branch),
+            conf.box,
+            sliding,
+        )
+        return RigidityAnalysis(_result(raw, k, l), raw["rattler"], raw["wraps"], raw["bars"])
+    tol = fraction("tol", tol)
+    point = contacts.select("x", "y").to_numpy().astype(np.float64).reshape(-1, 2)
+    normal = contacts.select("nx", "ny").to_numpy().astype(np.float64).reshape(-1, 2)
+    raw = _sesp.network_rigidity_matrix(
         disk,
+        np.ascontiguousarray(conf.poses[:, :2]),
         np.ascontiguousarray(pairs),
         np.ascontiguousarray(branch),
+        np.ascontiguousarray(point),
+        np.ascontiguousarray(normal),
         conf.box,
+        tol,
+        sliding,
     )
-    k, l = (2, 3) if disks else (3, 3)  # noqa: E741
-    return RigidityAnalysis(_result(raw, k, l), raw["rattler"], raw["wraps"], raw["bars"])
+    game = MatrixResult(
+        rank=int(raw["rank"]),
+        floppy_modes=int(raw["floppy_modes"]),
+        bar_cluster=raw["bar_cluster"],
+        body_cluster=raw["body_cluster"],
+        cluster_sizes=raw["cluster_sizes"],
+        gap=tuple(raw["gap"]),
+        motion_gap=tuple(raw["motion_gap"]),
+        tol=tol,
+    )
+    return RigidityAnalysis(game, raw["rattler"], raw["wraps"], raw["bars"])

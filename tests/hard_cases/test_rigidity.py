@@ -61,3 +61,39 @@ def test_perfectly_nested_semicircles_are_not_rigid():
         assert np.all(np.abs(cross) < 1.1 * math.sin(math.pi / 4096)), cross
         r = pebble_game(2, [[0, 1]] * len(c))
         assert r.floppy_modes > 3, "the pebble game calls the nested pair rigid"
+
+
+def test_matrix_rank_of_nearly_concurrent_normals_follows_tol():
+    """Eight contacts on a ring's arc whose normals miss its centre by `skew` radians:
+    the relative rotation is held by a singular value ~ skew (over the largest), so the
+    rank is 3 where skew is well above `tol` and 2 (the rotation a zero mode) well
+    below it; the reported gap brackets the cut either way, and nothing is NaN."""
+    import polars as pl
+
+    from sesp.rigidity import analyse
+
+    ring = sesp.Shape.sesp(2, 0.0, thickness=0.2)
+    conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], ring, 20.0)
+    for skew, rank in ((1e-3, 3), (1e-5, 3), (1e-11, 2), (0.0, 2)):
+        rows = []
+        for k, a in enumerate(np.linspace(0.3, math.pi - 0.3, 8)):
+            d = a + skew * (-1) ** k
+            rows.append(
+                (
+                    0,
+                    1,
+                    5 + 1.15 * math.cos(a),
+                    5 + 1.15 * math.sin(a),
+                    math.cos(d),
+                    math.sin(d),
+                    0.0,
+                    2.3,
+                )
+            )
+        table = pl.DataFrame(
+            rows, schema=["i", "j", "x", "y", "nx", "ny", "bx", "by"], orient="row"
+        )
+        m = analyse(conf, table, method="matrix", tol=1e-8).game
+        assert m.rank == rank, (skew, m.rank, m.gap)
+        assert m.gap[0] <= 1e-8 < m.gap[1] and np.isfinite(m.gap).all()
+        assert m.floppy_modes == 6 - rank

@@ -1,11 +1,13 @@
 //! Criterion group `rigidity`: the (3, 3) pebble game with cluster decomposition on
 //! random geometric contact graphs (bodies at unit density in a periodic square, mean
-//! degree 9, 1–3 bars per contact, bars in random order), N ∈ {1000, 5000}.
+//! degree 9, 1–3 bars per contact, bars in random order), N ∈ {1000, 5000}; and the
+//! rigidity-matrix method (dense SVD) on the same kind of graph with random contact
+//! lines, N ∈ {100, 300, 600}.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
-use sesp_core::rigidity::pebble_game;
+use sesp_core::rigidity::{matrix_rigidity, pebble_game, FrameworkBar};
 
 fn contact_graph(n: usize, degree: f64, seed: u64) -> Vec<[u32; 2]> {
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -43,6 +45,28 @@ fn bench_rigidity(c: &mut Criterion) {
             BenchmarkId::new("pebble_3_3", format!("n={n}/bars={}", bars.len())),
             &bars,
             |b, bars| b.iter(|| pebble_game(n, bars, 3, 3).unwrap()),
+        );
+    }
+    for n in [100usize, 300, 600] {
+        let mut rng = Pcg64::seed_from_u64(2);
+        let bars: Vec<FrameworkBar> = contact_graph(n, 7.0, 2)
+            .into_iter()
+            .map(|[i, j]| {
+                let a: f64 = rng.random::<f64>() * std::f64::consts::TAU;
+                FrameworkBar {
+                    i,
+                    j,
+                    normal: [a.cos(), a.sin()],
+                    arm: [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5],
+                    branch: [rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5],
+                }
+            })
+            .collect();
+        g.throughput(Throughput::Elements(bars.len() as u64));
+        g.bench_with_input(
+            BenchmarkId::new("matrix_3dof", format!("n={n}/bars={}", bars.len())),
+            &bars,
+            |b, bars| b.iter(|| matrix_rigidity(n, false, bars, 1e-8).unwrap()),
         );
     }
     g.finish();

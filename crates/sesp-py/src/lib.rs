@@ -657,14 +657,16 @@ fn game_items<'py>(
 
 /// Rigid clusters of a contact network (see `sesp.rigidity.analyse`): rattlers, the
 /// bars played, the game, and per cluster whether it wraps the box. `disk` says per
-/// body whether it is a disk.
+/// body whether it is a disk; `sliding` (one flag per contact) asks for friction.
 #[pyfunction]
+#[pyo3(signature = (disk, pairs, branch, r#box, sliding=None))]
 fn network_rigidity<'py>(
     py: Python<'py>,
     disk: Vec<bool>,
     pairs: PyReadonlyArray2<'py, i64>,
     branch: PyReadonlyArray2<'py, f64>,
     r#box: (f64, f64),
+    sliding: Option<Vec<bool>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let list = bar_list(py, &pairs, disk.len())?;
     let br = points(py, "branch", &branch)?;
@@ -683,7 +685,7 @@ fn network_rigidity<'py>(
         .map(|(b, v)| (b[0], b[1], *v))
         .collect();
     let r = guarded(py, move || {
-        sesp_core::rigidity::analyse(&disk, &contacts, &bx)
+        sesp_core::rigidity::analyse_frictional(&disk, &contacts, sliding.as_deref(), &bx)
     })?;
     let d = PyDict::new(py);
     d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;
@@ -692,6 +694,85 @@ fn network_rigidity<'py>(
     let wraps: Vec<(bool, bool)> = r.wraps.iter().map(|w| (w[0], w[1])).collect();
     d.set_item("wraps", wraps)?;
     game_items(py, &d, r.game)?;
+    Ok(d)
+}
+
+/// `network_rigidity` by the rank of the rigidity matrix (see
+/// `sesp.rigidity.analyse(method="matrix")`): the contacts' points and normals give
+/// each bar's line, `centres` the bodies' reference points.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (disk, centres, pairs, branch, point, normal, r#box, tol, sliding=None))]
+fn network_rigidity_matrix<'py>(
+    py: Python<'py>,
+    disk: Vec<bool>,
+    centres: PyReadonlyArray2<'py, f64>,
+    pairs: PyReadonlyArray2<'py, i64>,
+    branch: PyReadonlyArray2<'py, f64>,
+    point: PyReadonlyArray2<'py, f64>,
+    normal: PyReadonlyArray2<'py, f64>,
+    r#box: (f64, f64),
+    tol: f64,
+    sliding: Option<Vec<bool>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let list = bar_list(py, &pairs, disk.len())?;
+    let centres = points(py, "centres", &centres)?;
+    let mut cols = Vec::new();
+    for (name, arr) in [("branch", &branch), ("point", &point), ("normal", &normal)] {
+        let v = points(py, name, arr)?;
+        if v.len() != list.len() {
+            return Err(param(
+                py,
+                name,
+                format!("{} rows", v.len()),
+                &format!("one row per contact ({})", list.len()),
+            ));
+        }
+        cols.push(v);
+    }
+    let contacts: Vec<sesp_core::rigidity::ContactBar> = (0..list.len())
+        .map(|e| sesp_core::rigidity::ContactBar {
+            i: list[e][0],
+            j: list[e][1],
+            branch: cols[0][e],
+            point: cols[1][e],
+            normal: cols[2][e],
+        })
+        .collect();
+    let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
+    let r = guarded(py, move || {
+        sesp_core::rigidity::analyse_matrix(
+            &disk,
+            &centres,
+            &contacts,
+            sliding.as_deref(),
+            &bx,
+            tol,
+        )
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;
+    let bars = Array2::from_shape_fn((r.bars.len(), 2), |(e, k)| r.bars[e][k] as i64);
+    d.set_item("bars", bars.into_pyarray(py))?;
+    let wraps: Vec<(bool, bool)> = r.wraps.iter().map(|w| (w[0], w[1])).collect();
+    d.set_item("wraps", wraps)?;
+    let m = r.matrix;
+    d.set_item("rank", m.rank)?;
+    d.set_item("floppy_modes", m.floppy_modes)?;
+    d.set_item(
+        "bar_cluster",
+        Array1::from_vec(m.bar_cluster).into_pyarray(py),
+    )?;
+    d.set_item(
+        "body_cluster",
+        Array1::from_vec(m.body_cluster).into_pyarray(py),
+    )?;
+    d.set_item(
+        "cluster_sizes",
+        Array1::from_vec(m.cluster_sizes).into_pyarray(py),
+    )?;
+    d.set_item("gap", (m.gap[0], m.gap[1]))?;
+    d.set_item("motion_gap", (m.motion_gap[0], m.motion_gap[1]))?;
     Ok(d)
 }
 
@@ -914,6 +995,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(soda, m)?)?;
     m.add_function(wrap_pyfunction!(soda_maps, m)?)?;
     m.add_function(wrap_pyfunction!(pebble_game, m)?)?;
+    m.add_function(wrap_pyfunction!(network_rigidity_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(pack, m)?)?;
     m.add_function(wrap_pyfunction!(wrapping, m)?)?;
     m.add_function(wrap_pyfunction!(network_rigidity, m)?)?;

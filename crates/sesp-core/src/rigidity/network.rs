@@ -8,7 +8,14 @@
 //! play the (2, 3) game on the centres with one bar per touching pair (a frictionless
 //! disk's rotation is decoupled from its contacts); others the (3, 3) body-bar game
 //! (Tay's theorem). The largest cluster spans if it wraps the periodic box.
+//!
+//! With friction (a sliding flag per contact) a contact that does not slide holds the
+//! relative motion at its point along the normal and the tangent: two bars; a sliding
+//! one only along the normal: one bar. Tangential forces couple a disk's rotation, so
+//! frictional disks are bodies like any other ((3, 3)), and a body with fewer than
+//! [`MIN_FRICTIONAL_CONTACTS`] contacts is a rattler (one contact cannot balance it).
 
+use super::matrix::{matrix_rigidity, FrameworkBar, MatrixRigidity};
 use super::pebble::{pebble_game, PebbleGame};
 use super::spanning::wrapping;
 use crate::error::Result;
@@ -41,6 +48,9 @@ impl NetworkRigidity {
         self.wraps.first().is_some_and(|w| w[0] || w[1])
     }
 }
+
+/// Fewest frictional contacts that can hold a body (force balance needs two).
+pub const MIN_FRICTIONAL_CONTACTS: u32 = 2;
 
 /// Fewest frictionless contacts that can hold a body: 3 for a disk (two translations;
 /// its rotation is decoupled from normal forces), 4 for any other body (d + 1 for its
@@ -83,17 +93,20 @@ pub fn rattlers(need: &[u32], pairs: &[(u32, u32)]) -> Vec<bool> {
     out
 }
 
-/// Rigid clusters of the bodies `disk` lists (true for a disk) touching at `contacts`
-/// (i, j, branch x_j − x_i), in contact order. All-disk networks play the (2, 3) game
-/// with one bar per pair; rattlers follow [`min_contacts`] body by body.
-pub fn analyse(
+/// One bar played: the contact it comes from and whether it is the contact's tangential
+/// (frictional) bar rather than its normal one.
+type Played = (usize, bool);
+
+/// The bars a network plays. Frictionless all-disk networks keep one contact per pair
+/// and are joints (returned `joints` true); then rattlers are removed (see the module
+/// docs). Returns (joints, rattler per body, bars played).
+fn select(
     disk: &[bool],
-    contacts: &[(u32, u32, [f64; 2])],
-    pbox: &PeriodicBox,
-) -> Result<NetworkRigidity> {
+    pairs: &[(u32, u32)],
+    sliding: Option<&[bool]>,
+) -> Result<(bool, Vec<bool>, Vec<Played>)> {
     let n = disk.len();
-    let disks = disk.iter().all(|&d| d);
-    if let Some(c) = contacts
+    if let Some(c) = pairs
         .iter()
         .find(|c| c.0 as usize >= n || c.1 as usize >= n)
     {
@@ -103,22 +116,69 @@ pub fn analyse(
             format!("body indices below {n}"),
         ));
     }
-    let mut list: Vec<(u32, u32, [f64; 2])> = contacts.to_vec();
-    if disks {
-        // one bar per touching pair, the first contact's branch
-        let mut seen = std::collections::HashSet::new();
-        list.retain(|c| seen.insert((c.0, c.1)));
+    if let Some(s) = sliding {
+        if s.len() != pairs.len() {
+            return Err(crate::error::SespError::invalid(
+                "sliding",
+                format!("{} flags", s.len()),
+                format!("one per contact ({})", pairs.len()),
+            ));
+        }
     }
-    let need: Vec<u32> = disk.iter().map(|&d| min_contacts(d)).collect();
-    let pairs: Vec<(u32, u32)> = list.iter().map(|c| (c.0, c.1)).collect();
-    let rattler = rattlers(&need, &pairs);
-    let kept: Vec<&(u32, u32, [f64; 2])> = list
+    let joints = sliding.is_none() && disk.iter().all(|&d| d);
+    let mut candidates: Vec<usize> = (0..pairs.len()).collect();
+    if joints {
+        // one bar per touching pair, the first contact's
+        let mut seen = std::collections::HashSet::new();
+        candidates.retain(|&c| seen.insert(pairs[c]));
+    }
+    let need: Vec<u32> = match sliding {
+        Some(_) => vec![MIN_FRICTIONAL_CONTACTS; n],
+        None => disk.iter().map(|&d| min_contacts(d)).collect(),
+    };
+    let listed: Vec<(u32, u32)> = candidates.iter().map(|&c| pairs[c]).collect();
+    let rattler = rattlers(&need, &listed);
+    candidates.retain(|&c| !rattler[pairs[c].0 as usize] && !rattler[pairs[c].1 as usize]);
+    let mut played = Vec::with_capacity(candidates.len());
+    for c in candidates {
+        played.push((c, false));
+        if sliding.is_some_and(|s| !s[c]) {
+            played.push((c, true));
+        }
+    }
+    Ok((joints, rattler, played))
+}
+
+/// Rigid clusters of the bodies `disk` lists (true for a disk) touching at `contacts`
+/// (i, j, branch x_j − x_i), in contact order, frictionless. All-disk networks play the
+/// (2, 3) game with one bar per pair; rattlers follow [`min_contacts`] body by body.
+pub fn analyse(
+    disk: &[bool],
+    contacts: &[(u32, u32, [f64; 2])],
+    pbox: &PeriodicBox,
+) -> Result<NetworkRigidity> {
+    analyse_frictional(disk, contacts, None, pbox)
+}
+
+/// [`analyse`] with friction where `sliding` is given (one flag per contact): a
+/// contact that does not slide is two bars, a sliding one one bar, every body (disks
+/// too) plays the (3, 3) game, and rattlers have fewer than
+/// [`MIN_FRICTIONAL_CONTACTS`] contacts. `None` is the frictionless analysis.
+pub fn analyse_frictional(
+    disk: &[bool],
+    contacts: &[(u32, u32, [f64; 2])],
+    sliding: Option<&[bool]>,
+    pbox: &PeriodicBox,
+) -> Result<NetworkRigidity> {
+    let n = disk.len();
+    let pairs: Vec<(u32, u32)> = contacts.iter().map(|c| (c.0, c.1)).collect();
+    let (joints, rattler, played) = select(disk, &pairs, sliding)?;
+    let bars: Vec<[u32; 2]> = played
         .iter()
-        .filter(|c| !rattler[c.0 as usize] && !rattler[c.1 as usize])
+        .map(|&(c, _)| [contacts[c].0, contacts[c].1])
         .collect();
-    let bars: Vec<[u32; 2]> = kept.iter().map(|c| [c.0, c.1]).collect();
-    let branch: Vec<[f64; 2]> = kept.iter().map(|c| c.2).collect();
-    let (k, l) = if disks { (2, 3) } else { (3, 3) };
+    let branch: Vec<[f64; 2]> = played.iter().map(|&(c, _)| contacts[c].2).collect();
+    let (k, l) = if joints { (2, 3) } else { (3, 3) };
     let game = pebble_game(n, &bars, k, l)?;
     let wraps = wrapping(n, &bars, &branch, &game.bar_cluster, pbox)?;
     Ok(NetworkRigidity {
@@ -126,6 +186,88 @@ pub fn analyse(
         bars,
         branch,
         game,
+        wraps,
+    })
+}
+
+/// One contact with its geometry, for the rigidity matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactBar {
+    /// The two bodies.
+    pub i: u32,
+    /// See `i`.
+    pub j: u32,
+    /// x_j − x_i at the minimum image.
+    pub branch: [f64; 2],
+    /// The contact point (anywhere in the plane; taken at the minimum image from i).
+    pub point: [f64; 2],
+    /// The contact normal (either sign).
+    pub normal: [f64; 2],
+}
+
+/// [`analyse`] by the rigidity matrix instead of the pebble game (see
+/// [`super::matrix`]): the same rattlers and bars, each bar along its contact normal at
+/// its contact point; disks as joints at their centres, bars along the branch vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatrixNetwork {
+    /// Per body: removed as a rattler.
+    pub rattler: Vec<bool>,
+    /// The bars used (body pairs), after rattler removal.
+    pub bars: Vec<[u32; 2]>,
+    /// The rank, zero modes and clusters.
+    pub matrix: MatrixRigidity,
+    /// Per cluster: whether it wraps the box along x and along y.
+    pub wraps: Vec<[bool; 2]>,
+}
+
+/// Rigid clusters of a network by the rank of its rigidity matrix; `centres` are the
+/// bodies' reference points (any point fixed in each body), `tol` the relative
+/// singular value below which a mode counts as zero, `sliding` as in
+/// [`analyse_frictional`] (a tangential bar acts along the tangent at the point).
+pub fn analyse_matrix(
+    disk: &[bool],
+    centres: &[[f64; 2]],
+    contacts: &[ContactBar],
+    sliding: Option<&[bool]>,
+    pbox: &PeriodicBox,
+    tol: f64,
+) -> Result<MatrixNetwork> {
+    let n = disk.len();
+    if centres.len() != n {
+        return Err(crate::error::SespError::invalid(
+            "centres",
+            format!("{} rows", centres.len()),
+            format!("one per body ({n})"),
+        ));
+    }
+    let pairs: Vec<(u32, u32)> = contacts.iter().map(|c| (c.i, c.j)).collect();
+    let (joints, rattler, played) = select(disk, &pairs, sliding)?;
+    let mut fbars = Vec::with_capacity(played.len());
+    for &(k, tangential) in &played {
+        let c = &contacts[k];
+        let v = if joints { c.branch } else { c.normal };
+        let len = v[0].hypot(v[1]);
+        let mut dir = [v[0] / len, v[1] / len];
+        if tangential {
+            dir = [-dir[1], dir[0]];
+        }
+        let ci = centres[c.i as usize];
+        fbars.push(FrameworkBar {
+            i: c.i,
+            j: c.j,
+            normal: dir,
+            arm: pbox.wrap([c.point[0] - ci[0], c.point[1] - ci[1]]),
+            branch: c.branch,
+        });
+    }
+    let matrix = matrix_rigidity(n, joints, &fbars, tol)?;
+    let bars: Vec<[u32; 2]> = fbars.iter().map(|b| [b.i, b.j]).collect();
+    let branch: Vec<[f64; 2]> = fbars.iter().map(|b| b.branch).collect();
+    let wraps = wrapping(n, &bars, &branch, &matrix.bar_cluster, pbox)?;
+    Ok(MatrixNetwork {
+        rattler,
+        bars,
+        matrix,
         wraps,
     })
 }
@@ -155,9 +297,86 @@ mod tests {
         assert!(r.rattler.iter().all(|&x| !x));
         assert_eq!(r.largest_fraction(), 1.0);
         assert!(r.spans() && r.wraps[0] == [true, true]);
+        // the rigidity matrix agrees: on the torus only the two translations are free
+        let centres: Vec<[f64; 2]> = (0..w * h)
+            .map(|k| {
+                let (x, y) = (k % w, k / w);
+                let shift = if y % 2 == 0 { 0.0 } else { 0.5 };
+                [x as f64 + shift, y as f64 * dy]
+            })
+            .collect();
+        let geo: Vec<ContactBar> = c
+            .iter()
+            .map(|&(i, j, b)| {
+                let p = centres[i as usize];
+                ContactBar {
+                    i,
+                    j,
+                    branch: b,
+                    point: [p[0] + b[0] / 2.0, p[1] + b[1] / 2.0],
+                    normal: b,
+                }
+            })
+            .collect();
+        let m = analyse_matrix(&vec![true; w * h], &centres, &geo, None, &pbox, 1e-9).unwrap();
+        assert_eq!(m.matrix.floppy_modes, 2);
+        assert_eq!(m.matrix.cluster_sizes, vec![(w * h) as u64]);
+        assert_eq!(m.wraps[0], [true, true]);
         // a lone body with two contacts is a rattler, and so on down the chain
         let chain = [(0, 1, [1.0, 0.0]), (1, 2, [1.0, 0.0])];
         let r = analyse(&[true; 3], &chain, &pbox).unwrap();
         assert!(r.rattler.iter().all(|&x| x) && !r.spans());
+    }
+
+    #[test]
+    fn frictional_triangle_of_disks_is_rigid_until_a_contact_slides() {
+        // Three disks of radius 0.5 touching pairwise. Frictionless they are a (2, 3)
+        // triangle of joints. With friction each stuck contact is a hinge (two bars):
+        // three hinged bodies in a triangle are rigid (6 bars, (3, 3)); one sliding
+        // contact leaves five bars and a mechanism, by the count and by the matrix.
+        let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
+        let h = 3f64.sqrt() / 2.0;
+        let c = [[1.0, 1.0], [2.0, 1.0], [1.5, 1.0 + h]];
+        let pairs = [(0u32, 1u32), (1, 2), (0, 2)];
+        let contacts: Vec<(u32, u32, [f64; 2])> = pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (a, b) = (c[i as usize], c[j as usize]);
+                (i, j, [b[0] - a[0], b[1] - a[1]])
+            })
+            .collect();
+        let geo: Vec<ContactBar> = contacts
+            .iter()
+            .map(|&(i, j, b)| {
+                let a = c[i as usize];
+                ContactBar {
+                    i,
+                    j,
+                    branch: b,
+                    point: [a[0] + b[0] / 2.0, a[1] + b[1] / 2.0],
+                    normal: b,
+                }
+            })
+            .collect();
+        let disks = [true; 3];
+        let free = analyse(&disks, &contacts, &pbox).unwrap();
+        assert!(free.rattler.iter().all(|&r| r)); // 2 contacts < 3: frictionless rattlers
+        let stuck = [false; 3];
+        let r = analyse_frictional(&disks, &contacts, Some(&stuck), &pbox).unwrap();
+        assert!(r.rattler.iter().all(|&x| !x));
+        assert_eq!((r.bars.len(), r.game.floppy_modes), (6, 3));
+        assert_eq!(r.game.cluster_sizes, vec![3]);
+        let m = analyse_matrix(&disks, &c, &geo, Some(&stuck), &pbox, 1e-9).unwrap();
+        assert_eq!(
+            (m.matrix.rank, m.matrix.cluster_sizes.clone()),
+            (6, vec![3])
+        );
+        let slip = [false, true, false];
+        let r = analyse_frictional(&disks, &contacts, Some(&slip), &pbox).unwrap();
+        assert_eq!((r.bars.len(), r.game.floppy_modes), (5, 4));
+        assert!(r.game.cluster_sizes.is_empty());
+        let m = analyse_matrix(&disks, &c, &geo, Some(&slip), &pbox, 1e-9).unwrap();
+        assert_eq!((m.matrix.rank, m.matrix.floppy_modes), (5, 4));
+        assert!(analyse_frictional(&disks, &contacts, Some(&[false]), &pbox).is_err());
     }
 }

@@ -440,9 +440,29 @@ pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<Pebble
     let n_indep = independent.iter().filter(|&&b| b).count() as u64;
     let floppy_modes = k as u64 * n as u64 - n_indep;
 
-    // Vertices per raw cluster, then renumber by size (desc), ties by first bar.
-    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); next_label as usize];
-    let mut first_bar = vec![usize::MAX; next_label as usize];
+    let (bar_cluster, body_cluster, cluster_sizes) =
+        number_clusters(n, bars, &raw, next_label as usize);
+    Ok(PebbleGame {
+        independent,
+        floppy_modes,
+        bar_cluster,
+        body_cluster,
+        cluster_sizes,
+    })
+}
+
+/// Cluster numbering shared by the pebble game and the matrix method: from raw labels
+/// per bar (`NONE` for none, all below `n_labels`) to labels numbered by size (0 the
+/// largest, ties by first bar), per bar and per vertex (the largest wins), and the
+/// vertices in each.
+pub(crate) fn number_clusters(
+    n: usize,
+    bars: &[[u32; 2]],
+    raw: &[u32],
+    n_labels: usize,
+) -> (Vec<i64>, Vec<i64>, Vec<u64>) {
+    let mut verts: Vec<Vec<u32>> = vec![Vec::new(); n_labels];
+    let mut first_bar = vec![usize::MAX; n_labels];
     for (e, &c) in raw.iter().enumerate() {
         if c != NONE {
             let [u, v] = bars[e];
@@ -472,13 +492,7 @@ pub fn pebble_game(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<Pebble
             body_cluster[v as usize] = new as i64; // reversed: the largest wins
         }
     }
-    Ok(PebbleGame {
-        independent,
-        floppy_modes,
-        bar_cluster,
-        body_cluster,
-        cluster_sizes,
-    })
+    (bar_cluster, body_cluster, cluster_sizes)
 }
 
 #[cfg(test)]
