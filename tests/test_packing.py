@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -251,3 +252,19 @@ def test_frames_at_chosen_increments():
     assert plain.table.equals(run.table.with_columns(plain.table["seconds"]))
     with pytest.raises(sesp.ParameterError, match="frame_every"):
         sesp.pack(DISKS, [10, 10], frame_every=1.5)
+
+
+def test_rlp_by_the_rigidity_matrix_matches_the_game_for_disks():
+    """pack(rigidity="matrix") decides each state's rigidity by the rank of its
+    rigidity matrix. Frictionless disks are generic enough for the count, so RLP is the
+    same state, with the same spanning cluster; elsewhere the choice is checked."""
+    disks = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]
+    game = sesp.pack(disks, [12, 12], seed=3, progress=False)
+    matrix = sesp.pack(disks, [12, 12], seed=3, rigidity="matrix", progress=False)
+    assert not math.isnan(game.rlp) and matrix.rlp == game.rlp
+    assert matrix.table["spans"].to_list() == game.table["spans"].to_list()
+    assert np.allclose(matrix.table["rigid_fraction"], game.table["rigid_fraction"])
+    with pytest.raises(sesp.errors.ParameterError, match="rigidity"):
+        sesp.pack(disks, [12, 12], rigidity="svd", progress=False)
+    with pytest.raises(sesp.errors.ParameterError, match="rigidity.*3000 bodies"):
+        sesp.pack(disks, [1600, 1600], rigidity="matrix", progress=False, max_steps=10)

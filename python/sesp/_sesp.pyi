@@ -134,6 +134,7 @@ def pack(
     progress: Callable[[int, int, float], object] | None = None,
     resume_from: bytes | None = None,
     checkpoint: Callable[[bytes, int, float], object] | None = None,
+    matrix_tol: float | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

@@ -251,7 +251,7 @@ def pack(
     search_tolerance: float = 1e-3,
     dt_factor: float = 1.0,
     stall_window: int = 2000,
-    rigidity: bool = True,
+    rigidity: bool | str = True,
     frame_every: float | None = None,
     progress=None,
     checkpoint: str | Path | None = None,
@@ -286,9 +286,13 @@ def pack(
             and cusps (n < 1) make the energy kinked at its minimum: the deepest point of
             a face contact jumps between the face's ends as the pair turns, so torques
             never balance to ``tolerance`` (docs/hard_cases.md).
-        rigidity: run the pebble game on every relaxed state and locate RLP (False:
-            ``rlp`` is NaN and ``rigid_fraction`` NaN; only the pressure onset and RCP
-            are located, and the game's cost is saved).
+        rigidity: find rigid clusters in every relaxed state and locate RLP: True or
+            ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
+            the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for
+            this geometry where the count is not, e.g. contacts on circular arcs, but a
+            dense SVD per state: 0.5 s at 300 bodies, at most 3 000). False: ``rlp``
+            and ``rigid_fraction`` are NaN; only the pressure onset and RCP are
+            located, and the analysis's cost is saved.
         frame_every: keep a frame (and its contacts) of the first accepted state at or
             past every multiple of this packing fraction, e.g. 0.05 (None: only start,
             the transitions and the last state).
@@ -333,8 +337,12 @@ def pack(
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
     stall = _convert.count("stall_window", stall_window, minimum=0)
-    if not isinstance(rigidity, bool):
-        raise ParameterError(f"rigidity = {rigidity!r} must be True or False")
+    if not (isinstance(rigidity, bool) or rigidity in ("pebble", "matrix")):
+        raise ParameterError(
+            f"rigidity = {rigidity!r} must be True or 'pebble' (the pebble game), 'matrix' "
+            "(the rigidity matrix) or False"
+        )
+    matrix_tol = 1e-8 if rigidity == "matrix" else None
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
         if not 0 < frame_every < 1:
@@ -403,11 +411,12 @@ def pack(
             float(search_tolerance),
             float(dt_factor),
             stall,
-            rigidity,
+            rigidity is not False,
             float(frame_every or 0.0),
             cb,
             None if saved is None else saved["state"],
             write,
+            matrix_tol,
         )
     parameters = parameters | {"seconds": time.perf_counter() - t0}
     run = PackingRun(raw, shapes, start.species, start, parameters)

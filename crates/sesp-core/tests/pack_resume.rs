@@ -26,6 +26,7 @@ fn spec() -> PackSpec {
         phi_max: 0.95,
         search_tolerance: 1e-3,
         rigidity: true,
+        matrix_tol: None,
         frame_every: 0.1,
     }
 }

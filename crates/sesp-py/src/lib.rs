@@ -816,7 +816,7 @@ fn frame_dict<'py>(
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -843,6 +843,7 @@ fn pack<'py>(
     progress: Option<Py<PyAny>>,
     resume_from: Option<&[u8]>,
     checkpoint: Option<Py<PyAny>>,
+    matrix_tol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
     let relaxer = match relaxer {
@@ -879,6 +880,7 @@ fn pack<'py>(
         phi_max,
         search_tolerance,
         rigidity,
+        matrix_tol,
         frame_every,
     };
     let partial = match resume_from {

@@ -51,6 +51,11 @@ pub struct PackSpec {
     /// rows carry no rigidity, `rlp` stays None; the game is the costliest
     /// observable of a row after the relaxation).
     pub rigidity: bool,
+    /// With `rigidity`, decide it by the rank of the rigidity matrix with this relative
+    /// singular-value cut ([`crate::rigidity::analyse_matrix`]) instead of the pebble
+    /// game: exact for this geometry where the count is not (contacts on circular
+    /// arcs), at the price of a dense SVD per state (0.5 s at 300 bodies).
+    pub matrix_tol: Option<f64>,
     /// Keep a frame of the first accepted state at or past every multiple of this
     /// packing fraction (0: none beyond start, transitions and last).
     pub frame_every: f64,
@@ -199,18 +204,39 @@ fn row(
     // With rigidity on, the network analysis removes the rattlers (the same rule) on
     // its way to the game; without it, they are counted here.
     let analysis = if spec.rigidity {
-        let pairs: Vec<(u32, u32, [f64; 2])> =
-            out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
-        Some(crate::rigidity::analyse(
-            &disk_flags(sys.shapes, sys.species),
-            &pairs,
-            &sys.pbox,
-        )?)
+        let disk = disk_flags(sys.shapes, sys.species);
+        Some(match spec.matrix_tol {
+            None => {
+                let pairs: Vec<(u32, u32, [f64; 2])> =
+                    out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
+                let r = crate::rigidity::analyse(&disk, &pairs, &sys.pbox)?;
+                let (largest, spans) = (r.largest_fraction(), r.spans());
+                (r.rattler, largest, spans, r.game.floppy_modes)
+            }
+            Some(tol) => {
+                let centres: Vec<[f64; 2]> = sys.poses.iter().map(|p| [p.x, p.y]).collect();
+                let geo: Vec<crate::rigidity::ContactBar> = out
+                    .network
+                    .iter()
+                    .map(|c| crate::rigidity::ContactBar {
+                        i: c.i,
+                        j: c.j,
+                        branch: c.branch,
+                        point: c.point,
+                        normal: c.normal,
+                    })
+                    .collect();
+                let r =
+                    crate::rigidity::analyse_matrix(&disk, &centres, &geo, None, &sys.pbox, tol)?;
+                let (largest, spans) = (r.largest_fraction(), r.spans());
+                (r.rattler, largest, spans, r.matrix.floppy_modes)
+            }
+        })
     } else {
         None
     };
     let rat = match &analysis {
-        Some(a) => a.rattler.clone(),
+        Some(a) => a.0.clone(),
         None => rattlers(sys.shapes, sys.species, &out.network),
     };
     let kept = rat.iter().filter(|&&r| !r).count();
@@ -240,12 +266,12 @@ fn row(
         stalled: out.stalled,
         seconds,
         rigid_fraction: match &rig {
-            Some(r) => r.largest_fraction(),
+            Some(r) => r.1,
             None if spec.rigidity => 0.0,
             None => f64::NAN,
         },
-        spans: rig.as_ref().is_some_and(|r| r.spans()),
-        floppy_modes: rig.as_ref().map_or(0, |r| r.game.floppy_modes),
+        spans: rig.as_ref().is_some_and(|r| r.2),
+        floppy_modes: rig.as_ref().map_or(0, |r| r.3),
         jammed: out.contacts > 0
             && out.converged
             && pressure / spec.relax.stiffness > spec.onset_pressure,
@@ -268,6 +294,22 @@ struct Prepared {
 }
 
 fn prepare(shapes: &[Shape], species: &[u32], bodies: usize, spec: &PackSpec) -> Result<Prepared> {
+    if let Some(tol) = spec.matrix_tol {
+        if !(tol > 0.0 && tol < 1.0) {
+            return Err(SespError::invalid("matrix_tol", tol, "0 < matrix_tol < 1"));
+        }
+        let cols = 3 * bodies;
+        if spec.rigidity && cols > crate::rigidity::matrix::MAX_COLUMNS {
+            return Err(SespError::invalid(
+                "rigidity",
+                format!("\"matrix\" on {bodies} bodies"),
+                format!(
+                    "the rigidity matrix on at most {} bodies; the pebble game for more",
+                    crate::rigidity::matrix::MAX_COLUMNS / 3
+                ),
+            ));
+        }
+    }
     for (name, v) in [("phi_step", spec.phi_step), ("precision", spec.precision)] {
         if !(v.is_finite() && v > 0.0 && v < 1.0) {
             return Err(SespError::invalid(name, v, format!("0 < {name} < 1")));

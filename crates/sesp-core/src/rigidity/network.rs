@@ -220,6 +220,19 @@ pub struct MatrixNetwork {
     pub wraps: Vec<[bool; 2]>,
 }
 
+impl MatrixNetwork {
+    /// Bodies in the largest cluster over all bodies (rattlers included).
+    pub fn largest_fraction(&self) -> f64 {
+        let n = self.rattler.len().max(1);
+        self.matrix.cluster_sizes.first().copied().unwrap_or(0) as f64 / n as f64
+    }
+
+    /// Whether the largest cluster wraps the box along x or y.
+    pub fn spans(&self) -> bool {
+        self.wraps.first().is_some_and(|w| w[0] || w[1])
+    }
+}
+
 /// Rigid clusters of a network by the rank of its rigidity matrix; `centres` are the
 /// bodies' reference points (any point fixed in each body), `tol` the relative
 /// singular value below which a mode counts as zero, `sliding` as in
