@@ -109,6 +109,16 @@ def test_cli_pack(tmp_path):
         check=True,
     )
     assert res.stdout.startswith("RLP (spanning rigid cluster)") and out.stat().st_size > 1000
+    # the same run with RLP by the rigidity matrix, and with no rigidity at all
+    base = [sys.executable, "-m", "sesp", "pack", "--disks", "--count", "24", "--quiet"]
+    by = {
+        how: subprocess.run(
+            [*base, "--rigidity", how], capture_output=True, text=True, check=True
+        ).stdout
+        for how in ("pebble", "matrix", "none")
+    }
+    rlp = {how: text.split("φ = ")[1].split(",")[0] for how, text in by.items()}
+    assert rlp["matrix"] == rlp["pebble"] and rlp["none"] == "nan", rlp
 
 
 def test_jammed_disks_have_a_spanning_rigid_cluster():

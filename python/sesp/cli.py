@@ -241,6 +241,7 @@ def _pack(args: argparse.Namespace) -> int:
             phi_step=args.phi_step,
             precision=args.precision,
             relaxer=args.relaxer,
+            rigidity=False if args.rigidity == "none" else args.rigidity,
             progress=not args.quiet,
         )
     except Interrupted as stop:
@@ -338,6 +339,13 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--phi-step", type=float, default=0.02)
     k.add_argument("--precision", type=float, default=1e-3)
     k.add_argument("--relaxer", choices=["fire", "overdamped"], default="fire")
+    k.add_argument(
+        "--rigidity",
+        choices=["pebble", "matrix", "none"],
+        default="pebble",
+        help="how each state's rigid clusters (and RLP) are found: the pebble game "
+        "(default), the rigidity matrix (exact for this geometry, slow), or not at all",
+    )
     k.add_argument("--out", default=None, help="Parquet file for the table + frames")
     k.add_argument("--quiet", action="store_true", help="no progress bar")
     k.set_defaults(func=_pack)
