@@ -35,10 +35,10 @@ pub fn cos_sin_q1(phi: f64) -> (f64, f64) {
     }
 }
 
-/// x^e for x ≥ 0, with the exponents the study's shapes use (n ∈ {0.5, 1, 2, 4} give
-/// e ∈ {0, 0.25, 0.5, 1, 2, 3, 4}) done by multiplications and square roots: `powf`
-/// was 18 % of a semicircle packing's time (perf), and for these it is exact or within
-/// an ulp of it.
+/// x^e for x ≥ 0, with the exponents the study's shapes use (n ∈ {0.5, 1, 2, 4, 8}
+/// give e ∈ {0, 0.125, 0.25, 0.5, 1, 2, 3, 4, 8}) done by multiplications and square
+/// roots: `powf` was 18 % of a semicircle packing's time and 10 % of an n = 8 one
+/// (perf), and for these this is exact or within a few ulps of it.
 #[inline]
 pub(crate) fn pow(x: f64, e: f64) -> f64 {
     if e == 1.0 {
@@ -54,6 +54,12 @@ pub(crate) fn pow(x: f64, e: f64) -> f64 {
         x2 * x2
     } else if e == 0.25 {
         x.sqrt().sqrt()
+    } else if e == 8.0 {
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        x4 * x4
+    } else if e == 0.125 {
+        x.sqrt().sqrt().sqrt()
     } else if e == 0.0 {
         1.0
     } else {
@@ -252,6 +258,20 @@ pub fn sesp_centre_line(curve: &Superellipse, psi: f64, tol: f64) -> (Vec<[f64; 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_exponents_agree_with_powf() {
+        for e in [0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 8.0, 0.3, 8.5] {
+            for k in 1..=2000 {
+                let x = k as f64 * 1e-3;
+                let (fast, slow) = (pow(x, e), x.powf(e));
+                assert!(
+                    (fast - slow).abs() <= 4.0 * f64::EPSILON * slow,
+                    "{x}^{e}: {fast} vs {slow}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn axes_points_are_exact() {
