@@ -28,8 +28,25 @@ from ._convert import fraction
 from .errors import ParameterError
 
 
+class _Clusters:
+    """What both rigidity results answer from their cluster labels."""
+
+    cluster_sizes: np.ndarray
+    body_cluster: np.ndarray
+
+    @property
+    def n_clusters(self) -> int:
+        """Number of rigid clusters."""
+        return len(self.cluster_sizes)
+
+    def largest_cluster_fraction(self) -> float:
+        """Bodies in the largest rigid cluster over all bodies (0 when there is none)."""
+        n = len(self.body_cluster)
+        return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
+
+
 @dataclass(frozen=True)
-class PebbleResult:
+class PebbleResult(_Clusters):
     """Outcome of :func:`pebble_game`.
 
     Attributes:
@@ -58,19 +75,9 @@ class PebbleResult:
         """bool per bar: the over-constraining bars (they mark overconstrained regions)."""
         return ~self.independent
 
-    @property
-    def n_clusters(self) -> int:
-        """Number of rigid clusters."""
-        return len(self.cluster_sizes)
-
-    def largest_cluster_fraction(self) -> float:
-        """Bodies in the largest rigid cluster over all bodies (0 when there is none)."""
-        n = len(self.body_cluster)
-        return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
-
 
 @dataclass(frozen=True)
-class MatrixResult:
+class MatrixResult(_Clusters):
     """Outcome of the rigidity-matrix method (``analyse(..., method="matrix")``).
 
     Attributes:
@@ -97,16 +104,6 @@ class MatrixResult:
     gap: tuple[float, float]
     motion_gap: tuple[float, float]
     tol: float
-
-    @property
-    def n_clusters(self) -> int:
-        """Number of rigid clusters."""
-        return len(self.cluster_sizes)
-
-    def largest_cluster_fraction(self) -> float:
-        """Bodies in the largest rigid cluster over all bodies (0 when there is none)."""
-        n = len(self.body_cluster)
-        return float(self.cluster_sizes[0]) / n if len(self.cluster_sizes) and n else 0.0
 
 
 def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  # noqa: E741

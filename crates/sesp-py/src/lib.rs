@@ -639,20 +639,55 @@ fn game_items<'py>(
         "independent",
         Array1::from_vec(r.independent).into_pyarray(py),
     )?;
-    d.set_item("floppy_modes", r.floppy_modes)?;
+    cluster_items(
+        py,
+        d,
+        r.floppy_modes,
+        r.bar_cluster,
+        r.body_cluster,
+        r.cluster_sizes,
+    )
+}
+
+/// Zero modes and the cluster labels into `d` (the pebble game's and the matrix's).
+fn cluster_items<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    floppy_modes: u64,
+    bar_cluster: Vec<i64>,
+    body_cluster: Vec<i64>,
+    cluster_sizes: Vec<u64>,
+) -> PyResult<()> {
+    d.set_item("floppy_modes", floppy_modes)?;
     d.set_item(
         "bar_cluster",
-        Array1::from_vec(r.bar_cluster).into_pyarray(py),
+        Array1::from_vec(bar_cluster).into_pyarray(py),
     )?;
     d.set_item(
         "body_cluster",
-        Array1::from_vec(r.body_cluster).into_pyarray(py),
+        Array1::from_vec(body_cluster).into_pyarray(py),
     )?;
     d.set_item(
         "cluster_sizes",
-        Array1::from_vec(r.cluster_sizes).into_pyarray(py),
+        Array1::from_vec(cluster_sizes).into_pyarray(py),
     )?;
     Ok(())
+}
+
+/// A network analysis's rattlers, bars and wrapping flags, in a new dict.
+fn network_dict<'py>(
+    py: Python<'py>,
+    rattler: Vec<bool>,
+    bars: &[[u32; 2]],
+    wraps: &[[bool; 2]],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("rattler", Array1::from_vec(rattler).into_pyarray(py))?;
+    let b = Array2::from_shape_fn((bars.len(), 2), |(e, k)| bars[e][k] as i64);
+    d.set_item("bars", b.into_pyarray(py))?;
+    let w: Vec<(bool, bool)> = wraps.iter().map(|w| (w[0], w[1])).collect();
+    d.set_item("wraps", w)?;
+    Ok(d)
 }
 
 /// Rigid clusters of a contact network (see `sesp.rigidity.analyse`): rattlers, the
@@ -687,12 +722,7 @@ fn network_rigidity<'py>(
     let r = guarded(py, move || {
         sesp_core::rigidity::analyse_frictional(&disk, &contacts, sliding.as_deref(), &bx)
     })?;
-    let d = PyDict::new(py);
-    d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;
-    let bars = Array2::from_shape_fn((r.bars.len(), 2), |(e, k)| r.bars[e][k] as i64);
-    d.set_item("bars", bars.into_pyarray(py))?;
-    let wraps: Vec<(bool, bool)> = r.wraps.iter().map(|w| (w[0], w[1])).collect();
-    d.set_item("wraps", wraps)?;
+    let d = network_dict(py, r.rattler, &r.bars, &r.wraps)?;
     game_items(py, &d, r.game)?;
     Ok(d)
 }
@@ -750,26 +780,16 @@ fn network_rigidity_matrix<'py>(
             tol,
         )
     })?;
-    let d = PyDict::new(py);
-    d.set_item("rattler", Array1::from_vec(r.rattler).into_pyarray(py))?;
-    let bars = Array2::from_shape_fn((r.bars.len(), 2), |(e, k)| r.bars[e][k] as i64);
-    d.set_item("bars", bars.into_pyarray(py))?;
-    let wraps: Vec<(bool, bool)> = r.wraps.iter().map(|w| (w[0], w[1])).collect();
-    d.set_item("wraps", wraps)?;
+    let d = network_dict(py, r.rattler, &r.bars, &r.wraps)?;
     let m = r.matrix;
     d.set_item("rank", m.rank)?;
-    d.set_item("floppy_modes", m.floppy_modes)?;
-    d.set_item(
-        "bar_cluster",
-        Array1::from_vec(m.bar_cluster).into_pyarray(py),
-    )?;
-    d.set_item(
-        "body_cluster",
-        Array1::from_vec(m.body_cluster).into_pyarray(py),
-    )?;
-    d.set_item(
-        "cluster_sizes",
-        Array1::from_vec(m.cluster_sizes).into_pyarray(py),
+    cluster_items(
+        py,
+        &d,
+        m.floppy_modes,
+        m.bar_cluster,
+        m.body_cluster,
+        m.cluster_sizes,
     )?;
     d.set_item("gap", (m.gap[0], m.gap[1]))?;
     d.set_item("motion_gap", (m.motion_gap[0], m.motion_gap[1]))?;

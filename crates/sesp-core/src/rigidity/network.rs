@@ -36,16 +36,25 @@ pub struct NetworkRigidity {
     pub wraps: Vec<[bool; 2]>,
 }
 
+/// Bodies in the largest of `sizes` (largest first) over all `n` bodies.
+fn largest(sizes: &[u64], n: usize) -> f64 {
+    sizes.first().copied().unwrap_or(0) as f64 / n.max(1) as f64
+}
+
+/// Whether the largest cluster (the first of `wraps`) wraps the box along x or y.
+fn first_wraps(wraps: &[[bool; 2]]) -> bool {
+    wraps.first().is_some_and(|w| w[0] || w[1])
+}
+
 impl NetworkRigidity {
     /// Bodies in the largest cluster over all bodies (rattlers included).
     pub fn largest_fraction(&self) -> f64 {
-        let n = self.rattler.len().max(1);
-        self.game.cluster_sizes.first().copied().unwrap_or(0) as f64 / n as f64
+        largest(&self.game.cluster_sizes, self.rattler.len())
     }
 
     /// Whether the largest cluster wraps the box along x or y.
     pub fn spans(&self) -> bool {
-        self.wraps.first().is_some_and(|w| w[0] || w[1])
+        first_wraps(&self.wraps)
     }
 }
 
@@ -223,13 +232,12 @@ pub struct MatrixNetwork {
 impl MatrixNetwork {
     /// Bodies in the largest cluster over all bodies (rattlers included).
     pub fn largest_fraction(&self) -> f64 {
-        let n = self.rattler.len().max(1);
-        self.matrix.cluster_sizes.first().copied().unwrap_or(0) as f64 / n as f64
+        largest(&self.matrix.cluster_sizes, self.rattler.len())
     }
 
     /// Whether the largest cluster wraps the box along x or y.
     pub fn spans(&self) -> bool {
-        self.wraps.first().is_some_and(|w| w[0] || w[1])
+        first_wraps(&self.wraps)
     }
 }
 
