@@ -9,6 +9,10 @@ onset of jamming, at RLP and at RCP: zero modes, the largest cluster and spannin
 Writes docs/rigidity_methods.md.
 
     python scripts/rigidity_methods.py [--n 96] [--seeds 2]
+    python scripts/rigidity_methods.py --figure   # docs/img/rigidity_methods.png only
+
+The figure shows the RCP frame of three-quarter rings (n = 2, psi = pi/2, seed 0), its
+rigid clusters by each method side by side.
 """
 
 from __future__ import annotations
@@ -36,12 +40,36 @@ def shapes_for(spec, n: int):
     return sesp.Shape.sesp(spec[0], spec[1], 0.2), n
 
 
+def figure(n: int, path: str) -> None:
+    """Both methods' clusters of one RCP frame of three-quarter rings, side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shapes, counts = shapes_for((2.0, math.pi / 2), n)
+    run = sesp.pack(shapes, counts, seed=0, progress=False)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5.2), constrained_layout=True)
+    for ax, method in zip(axes, ("pebble", "matrix"), strict=True):
+        sesp.plot.rigid_clusters(run.frames["rcp"], run.rigidity("rcp", method=method), ax=ax)
+    fig.suptitle(
+        f"{n} three-quarter rings (n = 2, ψ = π/2) at RCP: red the largest rigid cluster, "
+        "grey in none, white rattlers"
+    )
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=96, help="particles per packing")
     ap.add_argument("--seeds", type=int, default=2, help="packings per shape")
     ap.add_argument("--out", default="docs/rigidity_methods.md")
+    ap.add_argument("--figure", action="store_true", help="only the figure")
     args = ap.parse_args()
+    if args.figure:
+        figure(args.n, "docs/img/rigidity_methods.png")
+        return
     head = (
         "| shape | seed | frame | phi | bars | pebble zero modes | matrix zero modes | "
         "excess | largest cluster pebble / matrix | spans pebble / matrix | gap | "

@@ -52,7 +52,7 @@ def test_normals_through_one_point_leave_a_rotation_the_count_misses():
     assert (mat.game.rank, mat.game.floppy_modes, mat.game.n_clusters) == (3, 3, 1)
 
 
-def test_jammed_disks_agree_with_the_pebble_game():
+def test_jammed_disks_agree_with_the_pebble_game(tmp_path):
     """Frictionless disks are generic enough: at RCP of 32 bidisperse disks both methods
     find the same largest cluster spanning the box, and the matrix has one zero mode
     fewer (the torus has 2 trivial motions, the count 3)."""
@@ -66,6 +66,18 @@ def test_jammed_disks_agree_with_the_pebble_game():
     assert np.array_equal(m.rattler, p.rattler)
     assert m.game.gap[1] > 1e-4 and m.game.gap[0] < 1e-12
     assert m.game.motion_gap[0] < 1e-10 and m.game.motion_gap[1] > 1e-3
+    # the clusters as a figure: one patch colour per body (and per periodic image)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.colors import to_rgba
+
+    ax = sesp.plot.rigid_clusters(run.frames["rcp"], m)
+    ax.figure.savefig(tmp_path / "clusters.png")
+    faces = {tuple(c) for c in ax.collections[0].get_facecolors()}
+    assert to_rgba("tab:red") in faces and "matrix" in ax.get_title()
+    with pytest.raises(sesp.errors.ParameterError, match="one per particle"):
+        run.frames["rcp"].plot(color_by=["red"])
 
 
 def test_matrix_method_checks_its_input():

@@ -168,14 +168,25 @@ class Configuration:
         """Draws every particle as its true outline, with the periodic images of those
         that cross an edge (``images``), clipped to the box.
 
-        ``color_by``: ``"angle"`` (cyclic colormap), ``"species"``, or ``"auto"``
-        (species for mixtures, angle otherwise). Extra keywords go to the patches."""
+        ``color_by``: ``"angle"`` (cyclic colormap), ``"species"``, ``"auto"``
+        (species for mixtures, angle otherwise), or one matplotlib colour per particle
+        (e.g. rigid clusters, :func:`sesp.plot.rigid_clusters`). Extra keywords go to
+        the patches."""
         import matplotlib.pyplot as plt
         from matplotlib.collections import PatchCollection
+        from matplotlib.colors import to_rgba
         from matplotlib.patches import PathPatch, Rectangle
         from matplotlib.path import Path as MplPath
 
-        if color_by not in ("auto", "angle", "species"):
+        given = None
+        if not isinstance(color_by, str):
+            if len(color_by) != self.n:
+                raise ParameterError(
+                    f"color_by has {len(color_by)} colours; it needs one per particle ({self.n})"
+                )
+            given = [to_rgba(c) for c in color_by]
+            color_by = "given"
+        elif color_by not in ("auto", "angle", "species"):
             raise ParameterError(f"color_by = {color_by!r} must be 'auto', 'angle' or 'species'")
         if color_by == "auto":
             color_by = "species" if len(self.shapes) > 1 else "angle"
@@ -185,7 +196,7 @@ class Configuration:
         rings = [s.outline() for s in self.shapes]
         reach = [s.bounding_radius for s in self.shapes]
         patches, values = [], []
-        for (x, y, a), k in zip(self.poses, self.species, strict=True):
+        for body, ((x, y, a), k) in enumerate(zip(self.poses, self.species, strict=True)):
             c, s = math.cos(a), math.sin(a)
             rot = np.array([[c, s], [-s, c]])
             r = reach[k]
@@ -201,7 +212,7 @@ class Configuration:
                     codes += [MplPath.MOVETO] + [MplPath.LINETO] * (len(pts) - 1)
                     codes.append(MplPath.CLOSEPOLY)
                 patches.append(PathPatch(MplPath(np.array(verts), codes)))
-                values.append(a % (2 * math.pi) if color_by == "angle" else k)
+                values.append(a % (2 * math.pi) if color_by == "angle" else body if given else k)
         style = {"edgecolor": "black", "linewidth": 0.3}
         style.update(kwargs)
         coll = PatchCollection(patches, **style)
@@ -209,6 +220,8 @@ class Configuration:
             coll.set_array(np.array(values))
             coll.set_cmap("twilight")
             coll.set_clim(0, 2 * math.pi)
+        elif given is not None:
+            coll.set_facecolor([given[v] for v in values])
         else:
             coll.set_facecolor([plt.cm.tab10(v % 10) for v in values])
         frame = Rectangle((0, 0), lx, ly, fill=False, edgecolor="grey", linewidth=0.8)

@@ -125,6 +125,35 @@ def configuration(conf, ax=None, **kwargs):
     return conf.plot(ax=ax, **kwargs)
 
 
+def rigid_clusters(conf, analysis, ax=None, title: str | None = None):
+    """The rigid clusters of a packing frame: the largest cluster red, the next ones in
+    muted colours, bodies in no cluster light grey, rattlers white. ``analysis`` is
+    :func:`sesp.rigidity.analyse` of ``conf`` (either method)."""
+    import matplotlib.pyplot as plt
+
+    body = np.asarray(analysis.game.body_cluster)
+    rattler = np.asarray(analysis.rattler)
+    if len(body) != conf.n:
+        raise ParameterError(
+            f"analysis has {len(body)} bodies but the configuration {conf.n}: "
+            "analyse this configuration"
+        )
+    muted = plt.cm.Pastel1
+    colours = [
+        "white" if r else "lightgrey" if c < 0 else "tab:red" if c == 0 else muted(c % 9)
+        for c, r in zip(body, rattler, strict=True)
+    ]
+    ax = conf.plot(ax=ax, color_by=colours)
+    kind = "matrix" if hasattr(analysis.game, "rank") else "pebble game"
+    spans = " (spans)" if any(analysis.spans) else ""
+    ax.set_title(
+        title
+        or f"{kind}: largest cluster {analysis.largest_cluster_fraction():.0%}{spans}, "
+        f"φ = {conf.packing_fraction:.3f}"
+    )
+    return ax
+
+
 def pair_placements(result, count: int = 12, ax=None, seed: int = 0):
     """The pairwise method as a picture: the fixed particle (black) and ``count`` of the
     allowed placements of the second (true outlines coloured by Δθ), drawn at random
