@@ -150,3 +150,24 @@ def test_grid_scenes_are_valid_and_boxes_big_enough():
         n = packing_count(shape, QUICK["phi_cap"])
         side = math.sqrt(n * shape.area / QUICK["phi_cap"])
         assert side >= 4 * shape.bounding_radius
+
+
+def test_closed_rings_start_packing_below_their_rsa_saturation():
+    """Thin closed rings cannot nest: random sequential addition saturates near
+    0.547 × area / hull ≈ 0.1 (n = 2, t = 0.1), so the full grid's packing of them
+    could not start at φ₀ = 0.1. The study starts closed convex rings at 3/4 of that
+    bound, and open shapes and stars keep 0.1."""
+    from sesp.study import packing_count, packing_start
+
+    ring = sesp.Shape.sesp(2, 0.0, 0.1, tolerance=1e-4)
+    phi0 = packing_start(ring)
+    assert 0.06 < phi0 < 0.08
+    assert packing_start(sesp.Shape.sesp(2, math.pi, 0.1)) == 0.1
+    assert packing_start(sesp.Shape.sesp(0.5, 0.0, 0.1)) == 0.1
+    count = packing_count(ring, 0.6)
+    with pytest.raises(sesp.errors.ParameterError, match="phi_start"):
+        sesp.pack(ring, count, phi_start=0.1, rigidity=False, progress=False)
+    run = sesp.pack(
+        ring, count, phi_start=phi0, phi_max=phi0 + 0.004, rigidity=False, progress=False
+    )
+    assert run.table["phi"][0] == pytest.approx(phi0, abs=1e-9)

@@ -65,6 +65,20 @@ def packing_count(shape: Shape, phi_cap: float, minimum: int = 32) -> int:
     return max(minimum, math.ceil(phi_cap * side * side / shape.area))
 
 
+def packing_start(shape: Shape, default: float = 0.1) -> float:
+    """φ₀ of a packing run: ``default``, lowered for closed convex rings (ψ = 0, n ≥ 1),
+    which cannot enter each other's hulls: random sequential addition then saturates
+    below 0.547 × (area / hull area), which is about 0.1 for thin rings (n = 2, t = 0.1
+    saturated at 0.0969), so the start is held to 3/4 of that bound."""
+    p = shape.params
+    if p.get("kind") != "sesp" or p.get("psi") != 0.0 or p.get("n", 0.0) < 1.0:
+        return default
+    outer = max(shape.outline(), key=len)  # the outer boundary: the hull of a convex ring
+    x, y = outer[:, 0], outer[:, 1]
+    hull = 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
+    return min(default, 0.75 * 0.547 * shape.area / hull)
+
+
 def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
     """The three scenes of every shape of ``grid`` (a dict like :data:`FULL`)."""
     out = []
@@ -106,7 +120,8 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
                     "gofr",
                     "frames",
                 ],
-                {"rcp_overlap": grid["rcp_overlap"]},
+                {"rcp_overlap": grid["rcp_overlap"]}
+                | ({"phi_start": packing_start(s)} if packing_start(s) < 0.1 else {}),
                 counts=[packing_count(s, grid["phi_cap"])],
                 replicas=grid["replicas"],
             )
