@@ -144,7 +144,9 @@ def rigid_clusters(conf, analysis, ax=None, title: str | None = None):
         for c, r in zip(body, rattler, strict=True)
     ]
     ax = conf.plot(ax=ax, color_by=colours)
-    kind = "matrix" if hasattr(analysis.game, "rank") else "pebble game"
+    from .rigidity import MatrixResult
+
+    kind = "matrix" if isinstance(analysis.game, MatrixResult) else "pebble game"
     spans = " (spans)" if any(analysis.spans) else ""
     ax.set_title(
         title

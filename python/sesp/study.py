@@ -73,9 +73,13 @@ def packing_start(shape: Shape, default: float = 0.1) -> float:
     p = shape.params
     if p.get("kind") != "sesp" or p.get("psi") != 0.0 or p.get("n", 0.0) < 1.0:
         return default
-    outer = max(shape.outline(), key=len)  # the outer boundary: the hull of a convex ring
-    x, y = outer[:, 0], outer[:, 1]
-    hull = 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
+
+    def enclosed(ring: np.ndarray) -> float:  # shoelace area of a boundary ring
+        x, y = ring[:, 0], ring[:, 1]
+        return 0.5 * abs(float(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
+
+    # the outer boundary encloses the most area: the hull of a convex ring
+    hull = max(enclosed(r) for r in shape.outline())
     return min(default, 0.75 * 0.547 * shape.area / hull)
 
 
@@ -121,7 +125,7 @@ def scenes(grid: dict, seed: int = 0) -> list[tuple[Shape, list[Scene]]]:
                     "frames",
                 ],
                 {"rcp_overlap": grid["rcp_overlap"]}
-                | ({"phi_start": packing_start(s)} if packing_start(s) < 0.1 else {}),
+                | ({"phi_start": phi0} if (phi0 := packing_start(s)) < 0.1 else {}),
                 counts=[packing_count(s, grid["phi_cap"])],
                 replicas=grid["replicas"],
             )
