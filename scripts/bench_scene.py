@@ -58,6 +58,25 @@ CASES = [
 ]
 
 
+# Effects change the physics, so every observable may differ with them: only their cost
+# is measured (and what they change is shown).
+EFFECTS = [
+    # (label, scene keywords, observables, the effect's fields)
+    (
+        "packing 64 disks, friction μ = 0.5",
+        dict(protocol="packing", shapes=DISKS, counts=[32, 32], preset="default"),
+        ["rcp", "onset", "coordination"],
+        {"friction": 0.5},
+    ),
+    (
+        "packing 32 semicircles, friction μ = 0.5",
+        dict(protocol="packing", shapes=[SEMI], counts=[32], preset="fast"),
+        ["rcp", "onset", "coordination"],
+        {"friction": 0.5},
+    ),
+]
+
+
 def shared(a, b) -> tuple[bool, list[str]]:
     """Whether the values both results have are the same bits (NaN == NaN)."""
     keys = sorted(set(a) & set(b))
@@ -101,6 +120,18 @@ def main() -> int:
             f"{label}: with {t2 - t1:.2f} s, without {t1 - t0:.2f} s, shared values "
             f"identical: {ok} {diff}"
         )
+    effects = []
+    for label, kw, obs, extra in EFFECTS:
+        kw = dict(kw)
+        proto = kw.pop("protocol")
+        shapes = kw.pop("shapes")
+        t0 = time.perf_counter()
+        without = run(Scene(proto, shapes, observables=obs, **kw))
+        t1 = time.perf_counter()
+        with_ = run(Scene(proto, shapes, observables=obs, **kw, **extra))
+        t2 = time.perf_counter()
+        effects.append((label, t2 - t1, t1 - t0, without.values[0], with_.values[0]))
+        print(f"{label}: with {t2 - t1:.2f} s, without {t1 - t0:.2f} s")
     lines = [
         "# What each optional observable costs",
         "",
@@ -130,7 +161,22 @@ def main() -> int:
         "depends on its compression history (the states both runs visit are the same "
         "bits: `tests/test_scene.py`).",
         "",
+        "## Effects",
+        "",
+        "An effect changes the physics, so the observables change with it; this is what "
+        "switching it on costs and what it moves (μ = 0 keeps no tangential state at all).",
+        "",
+        "| scene, effect | with (s) | without (s) | cost | onset φ without → with | "
+        "RCP φ without → with | z_nr at onset without → with |",
+        "|---|---|---|---|---|---|---|",
     ]
+    for label, w, wo, a, b in effects:
+        lines.append(
+            f"| {label} | {w:.2f} | {wo:.2f} | ×{w / wo:.2f} | {a['onset']:.4f} → "
+            f"{b['onset']:.4f} | {a['rcp']:.4f} → {b['rcp']:.4f} | {a['z_nr_onset']:.2f} → "
+            f"{b['z_nr_onset']:.2f} |"
+        )
+    lines.append("")
     out = Path(__file__).resolve().parents[1] / "docs" / "scene_costs.md"
     out.write_text("\n".join(lines))
     print(f"wrote {out}")

@@ -52,8 +52,8 @@ def test_scene_round_trips_through_toml(tmp_path):
         ({"protocol": "pairwise", "observables": ["rcp"]}, "RCP is located by compressing"),
         ({"protocol": "pairwise", "observables": ["volume"]}, "'volume' is not an observable"),
         (
-            {"protocol": "packing", "counts": [64], "observables": ["rcp"], "friction": 0.3},
-            "tangential contact forces are not implemented",
+            {"protocol": "packing", "counts": [64], "observables": ["rcp"], "friction": -0.3},
+            "friction = -0.3 must be a number >= 0",
         ),
         (
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "rotation": False},
@@ -99,9 +99,13 @@ def test_every_inconsistency_is_explained(kwargs, needle):
     assert needle in str(e.value), str(e.value)
 
 
-def test_friction_with_disks_names_the_pebble_game_mode():
+def test_friction_with_disks_that_do_not_turn_names_the_pebble_game_mode():
     s = Scene("packing", DISKS, counts=[8, 8], observables=["rcp"], friction=0.5)
-    assert any("(2, 3) pebble game" in p for p in s.problems())
+    assert s.problems() == []
+    s.rotation = False
+    assert any("(2, 3) game of points" in p for p in s.problems())
+    s.friction = 0.0
+    assert s.problems() == []
 
 
 def test_unknown_toml_keys_are_an_error():

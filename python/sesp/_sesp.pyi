@@ -135,6 +135,7 @@ def pack(
     resume_from: bytes | None = None,
     checkpoint: Callable[[bytes, int, float], object] | None = None,
     matrix_tol: float | None = None,
+    friction: float = 0.0,
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

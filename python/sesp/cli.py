@@ -243,6 +243,7 @@ def _pack(args: argparse.Namespace) -> int:
             relaxer=args.relaxer,
             rigidity=False if args.rigidity == "none" else args.rigidity,
             progress=not args.quiet,
+            friction=args.friction,
         )
     except Interrupted as stop:
         run = stop.partial
@@ -345,6 +346,12 @@ def build_parser() -> argparse.ArgumentParser:
         default="pebble",
         help="how each state's rigid clusters (and RLP) are found: the pebble game "
         "(default), the rigidity matrix (exact for this geometry, slow), or not at all",
+    )
+    k.add_argument(
+        "--friction",
+        type=float,
+        default=0.0,
+        help="Coulomb friction coefficient of the contacts (default 0: frictionless)",
     )
     k.add_argument("--out", default=None, help="Parquet file for the table + frames")
     k.add_argument("--quiet", action="store_true", help="no progress bar")

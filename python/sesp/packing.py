@@ -13,6 +13,11 @@ with F = k δ^{3/2}. Near two transitions the increment is bisected down to
   too). Frictionless SeSPs jam hypostatically (z < 6 without rattlers, held by their
   curvature), so no rigid cluster spans there; their RLP by this definition comes
   later or not before RCP.
+- **Friction** (``friction`` = μ > 0): every contact also carries a tangential spring
+  capped at μ F_n (Cundall-Strack, Mindlin stiffness at Poisson ratio 0); disks then
+  turn too. Rigidity counts a contact that holds as two bars and a slipping one as one
+  (the (3, 3) game for every body), and a body needs two contacts not to be a rattler.
+  Nothing tangential is stored or computed at μ = 0.
 - **RCP**: the last relaxed state whose largest overlap stays below ``rcp_overlap`` x
   the thinnest thickness (default 0.05: a 5 % indentation is where Hertz contacts on a
   thin wall stop being a small-strain law).
@@ -131,6 +136,13 @@ class PackingRun:
                     "by": f["branch"][:, 1],
                 }
             )
+            if f.get("sliding") is not None:
+                # frictional: the tangential force on j along (-ny, nx), and whether the
+                # contact slips at the Coulomb limit
+                self.contacts[label] = self.contacts[label].with_columns(
+                    ft=pl.Series(f["tangential"], dtype=pl.Float64),
+                    sliding=pl.Series(f["sliding"], dtype=pl.Boolean),
+                )
         self.rlp = raw["rlp"]["phi"] if raw["rlp"] is not None else math.nan
         self.onset = raw["onset"]["phi"] if raw["onset"] is not None else math.nan
         self.rcp = raw["rcp"]["phi"] if raw["rcp"] is not None else math.nan
@@ -142,7 +154,8 @@ class PackingRun:
     def rigidity(self, label: str | None = None, method: str = "pebble", tol: float = 1e-8):
         """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`, with its
         ``method`` and ``tol``); by default ``"rlp"``, or ``"onset"`` where no rigid
-        cluster spanned."""
+        cluster spanned. A frictional run's frames are analysed with friction (a
+        contact at the Coulomb limit is one bar)."""
         from .rigidity import analyse
 
         if label is None:
@@ -151,7 +164,10 @@ class PackingRun:
             raise ParameterError(
                 f"label = {label!r}: frames with contacts are {list(self.contacts)}"
             )
-        return analyse(self.frames[label], self.contacts[label], method=method, tol=tol)
+        frictional = self.parameters.get("friction", 0.0) > 0
+        return analyse(
+            self.frames[label], self.contacts[label], method=method, tol=tol, friction=frictional
+        )
 
     def write_gsd(self, path: str | Path) -> Path:
         """Writes every frame as a GSD trajectory in order of packing fraction (start,
@@ -255,6 +271,7 @@ def pack(
     frame_every: float | None = None,
     progress=None,
     checkpoint: str | Path | None = None,
+    friction: float = 0.0,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
     and beyond; see the module docs.
@@ -302,6 +319,9 @@ def pack(
             arguments and path, it resumes from the file instead of starting over and
             gives the uninterrupted run's result (wall times aside). A file written by
             a run with other arguments or another sesp version is refused.
+        friction: Coulomb μ of every contact (0: frictionless; see the module docs).
+            Column ``sliding_fraction`` is the fraction of contacts at the Coulomb
+            limit, and :meth:`PackingRun.rigidity` plays those as one bar.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
     ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
@@ -343,6 +363,9 @@ def pack(
             "(the rigidity matrix) or False"
         )
     matrix_tol = 1e-8 if rigidity == "matrix" else None
+    friction = _convert.real("friction", friction)
+    if not (math.isfinite(friction) and friction >= 0):
+        raise ParameterError(f"friction = {friction!r} must be finite and >= 0 (Coulomb μ)")
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
         if not 0 < frame_every < 1:
@@ -368,6 +391,7 @@ def pack(
         "stall_window": stall,
         "rigidity": rigidity,
         "frame_every": frame_every,
+        "friction": friction,
         "sesp_version": _sesp.__version__,
     }
     saved = _read_checkpoint(checkpoint, parameters, shapes) if checkpoint is not None else None
@@ -417,6 +441,7 @@ def pack(
             None if saved is None else saved["state"],
             write,
             matrix_tol,
+            friction,
         )
     parameters = parameters | {"seconds": time.perf_counter() - t0}
     run = PackingRun(raw, shapes, start.species, start, parameters)

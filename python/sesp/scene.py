@@ -141,9 +141,11 @@ class Scene:
         target_fraction: a dispersion stops at this packing fraction (None: saturation).
         stiffness: Hertz k of a packing's contacts.
         relaxer: ``"fire"`` or ``"overdamped"`` (the damping of the packing dynamics).
-        friction: Coulomb μ; only 0 is implemented (sesp packs frictionless).
-        rotation: whether bodies turn; False is allowed only for disks, whose contacts
-            exert no torque (the dynamics skips it for them anyway).
+        friction: Coulomb μ of a packing's contacts (0: frictionless, and no tangential
+            state exists; > 0: a capped tangential spring per contact, and rigidity
+            counts the contacts that hold as two bars).
+        rotation: whether bodies turn; False is allowed only for frictionless disks,
+            whose contacts exert no torque (their torques vanish anyway).
         preset: accuracy preset, ``"fast"``, ``"default"`` or ``"publication"``.
         accuracy: knob overrides on top of the preset (see :data:`ACCURACY_KNOBS`).
         seed, replicas: replica k runs with seed ``seed + k``.
@@ -207,17 +209,11 @@ class Scene:
                 out.append(f"accuracy.{k} is not an accuracy knob; known: {ACCURACY_KNOBS}")
         if not (isinstance(self.friction, int | float) and self.friction >= 0):
             out.append(f"friction = {self.friction!r} must be a number >= 0")
-        elif self.friction > 0:
-            disks = all(s.params["kind"] == "disk" for s in self.shapes)
-            extra = (
-                "; for disks it would also need the (2, 3) pebble game with two bars "
-                "per frictional contact"
-                if disks
-                else ""
-            )
+        elif self.friction > 0 and not self.rotation:
             out.append(
-                f"friction = {self.friction!r}: tangential contact forces are not "
-                f"implemented (sesp packs frictionless); set friction = 0{extra}"
+                f"rotation = false with friction = {self.friction!r}: tangential forces "
+                "exert torque, so even disks turn (and their rigidity is the (3, 3) game "
+                "with two bars per holding contact, not the (2, 3) game of points)"
             )
         if self.protocol != "packing" and self.friction > 0:
             out.append(f"friction = {self.friction!r} has no effect in a {self.protocol} scene")
@@ -649,6 +645,7 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress, checkpoint=None) 
                 rigidity=want_rig,
                 progress=progress,
                 checkpoint=checkpoint,
+                friction=scene.friction,
             )
         res.runs.append(run_)
         values.update(
@@ -666,6 +663,8 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress, checkpoint=None) 
             table = table.drop("pressure", "energy")
         if not want_rig:
             table = table.drop("rigid_fraction", "spans", "floppy_modes")
+        if scene.friction == 0:
+            table = table.drop("sliding_fraction")  # no contact can slip
         _add(res, "packing", table, k, **shape_cols)
         if "coordination" in obs:
             for label in ("onset", "rlp", "rcp") if want_rig else ("onset", "rcp"):

@@ -18,6 +18,7 @@ fn spec() -> PackSpec {
             dt_factor: 1.0,
             stall_window: 2000,
             relaxer: Relaxer::Fire,
+            friction: 0.0,
         },
         phi_step: 0.05,
         precision: 2e-3,

@@ -82,6 +82,7 @@ proptest! {
                 dt_factor: 1.0,
                 stall_window: 0,
                 relaxer: Relaxer::Overdamped,
+                friction: 0.0,
             };
             let e = relax(&mut sys, &spec).unwrap().forces.energy;
             prop_assert!(e.is_finite() && e >= 0.0);

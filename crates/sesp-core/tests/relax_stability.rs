@@ -26,6 +26,7 @@ fn spec(relaxer: Relaxer, max_steps: u64) -> RelaxSpec {
         dt_factor: 1.0,
         stall_window: 2000,
         relaxer,
+        friction: 0.0,
     }
 }
 

@@ -799,6 +799,7 @@ fn network_rigidity_matrix<'py>(
 fn frame_dict<'py>(
     py: Python<'py>,
     f: &sesp_core::dynamics::Frame,
+    frictional: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let poses = Array2::from_shape_fn((f.poses.len(), 3), |(i, j)| {
@@ -827,6 +828,14 @@ fn frame_dict<'py>(
     d.set_item("point", pair(&|c| c.point).into_pyarray(py))?;
     d.set_item("normal", pair(&|c| c.normal).into_pyarray(py))?;
     d.set_item("branch", pair(&|c| c.branch).into_pyarray(py))?;
+    // per contact, whether it slips at the Coulomb limit (None when frictionless)
+    let sliding =
+        frictional.then(|| Array1::from_iter(f.springs.iter().map(|s| s.sliding)).into_pyarray(py));
+    d.set_item("sliding", sliding)?;
+    // per contact, the tangential force on j along (−n_y, n_x)
+    let tangential =
+        frictional.then(|| Array1::from_iter(f.springs.iter().map(|s| s.force)).into_pyarray(py));
+    d.set_item("tangential", tangential)?;
     Ok(d)
 }
 
@@ -836,7 +845,7 @@ fn frame_dict<'py>(
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -864,6 +873,7 @@ fn pack<'py>(
     resume_from: Option<&[u8]>,
     checkpoint: Option<Py<PyAny>>,
     matrix_tol: Option<f64>,
+    friction: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
     let relaxer = match relaxer {
@@ -892,6 +902,7 @@ fn pack<'py>(
             dt_factor,
             stall_window,
             relaxer,
+            friction,
         },
         phi_step,
         precision,
@@ -953,24 +964,36 @@ fn pack<'py>(
     rows.set_item("rigid_fraction", col(&|r| r.rigid_fraction))?;
     rows.set_item("spans", col(&|r| r.spans as u8 as f64))?;
     rows.set_item("floppy_modes", col(&|r| r.floppy_modes as f64))?;
+    // NaN: not computed (no contact can slip without friction)
+    let slip = |r: &sesp_core::dynamics::Row| if friction > 0.0 { r.sliding } else { f64::NAN };
+    rows.set_item("sliding_fraction", col(&slip))?;
     d.set_item("rows", rows)?;
     d.set_item(
         "onset",
-        r.onset.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+        r.onset
+            .as_ref()
+            .map(|f| frame_dict(py, f, friction > 0.0))
+            .transpose()?,
     )?;
     d.set_item(
         "rlp",
-        r.rlp.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+        r.rlp
+            .as_ref()
+            .map(|f| frame_dict(py, f, friction > 0.0))
+            .transpose()?,
     )?;
     d.set_item(
         "rcp",
-        r.rcp.as_ref().map(|f| frame_dict(py, f)).transpose()?,
+        r.rcp
+            .as_ref()
+            .map(|f| frame_dict(py, f, friction > 0.0))
+            .transpose()?,
     )?;
-    d.set_item("last", frame_dict(py, &r.last)?)?;
+    d.set_item("last", frame_dict(py, &r.last, friction > 0.0)?)?;
     let kept: Vec<Bound<'py, PyDict>> = r
         .frames
         .iter()
-        .map(|f| frame_dict(py, f))
+        .map(|f| frame_dict(py, f, friction > 0.0))
         .collect::<PyResult<_>>()?;
     d.set_item("frames", kept)?;
     d.set_item("interrupted", r.interrupted)?;

@@ -1,13 +1,16 @@
 //! Dynamics: Hertzian contacts, relaxation to rest, quasi-static compression.
 //!
 //! - [`forces`]: the contact network of a configuration and its Hertzian forces.
+//! - [`friction`]: Coulomb friction, a tangential spring per contact (only when μ > 0).
 //! - [`relax`]: overdamped relaxation (monotone energy) or FIRE, to a documented rest.
 //! - [`pack`]: the compression protocol with bisection at the jamming onset and RCP.
 
 pub mod forces;
+pub mod friction;
 pub mod pack;
 pub mod relax;
 
 pub use forces::{hertz, Forces, PairContact, PairList, System};
+pub use friction::Spring;
 pub use pack::{finished, pack, rattlers, resume, start, Frame, PackSpec, Packing, Row};
-pub use relax::{relax, RelaxOutcome, RelaxSpec, Relaxer};
+pub use relax::{relax, relax_from, RelaxOutcome, RelaxSpec, Relaxer};

@@ -21,7 +21,8 @@
 //!   thinnest particle thickness; beyond it contacts are aphysical.
 
 use super::forces::{PairContact, System};
-use super::relax::{relax, RelaxSpec};
+use super::friction::Spring;
+use super::relax::{relax_from, RelaxSpec};
 use crate::error::{Result, SespError};
 use crate::geometry::{PeriodicBox, Pose, Shape, ShapeKind};
 use crate::sampling::streams::Monitor;
@@ -96,6 +97,9 @@ pub struct Row {
     pub floppy_modes: u64,
     /// Whether this state counts as jammed (onset criterion).
     pub jammed: bool,
+    /// Fraction of the contacts slipping at the Coulomb limit (0 when μ = 0; not NaN,
+    /// so that rows compare equal bit for bit).
+    pub sliding: f64,
 }
 
 /// A saved state.
@@ -109,6 +113,8 @@ pub struct Frame {
     pub phi: f64,
     /// Contact network.
     pub network: Vec<PairContact>,
+    /// Tangential springs of `network`'s contacts, in its order (empty when μ = 0).
+    pub springs: Vec<Spring>,
 }
 
 /// The outcome of a compression run.
@@ -180,12 +186,21 @@ fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
 }
 
 /// Rattlers removed iteratively by the crate's one rule
-/// ([`crate::rigidity::min_contacts`]): a body with fewer contacts among the remaining
-/// bodies is a rattler, and removing it may make its neighbours rattlers.
-pub fn rattlers(shapes: &[Shape], species: &[u32], network: &[PairContact]) -> Vec<bool> {
+/// ([`crate::rigidity::min_contacts`], or [`crate::rigidity::MIN_FRICTIONAL_CONTACTS`]
+/// with `friction`): a body with fewer contacts among the remaining bodies is a
+/// rattler, and removing it may make its neighbours rattlers.
+pub fn rattlers(
+    shapes: &[Shape],
+    species: &[u32],
+    network: &[PairContact],
+    friction: bool,
+) -> Vec<bool> {
     let need: Vec<u32> = disk_flags(shapes, species)
         .into_iter()
-        .map(crate::rigidity::min_contacts)
+        .map(|d| match friction {
+            true => crate::rigidity::MIN_FRICTIONAL_CONTACTS,
+            false => crate::rigidity::min_contacts(d),
+        })
         .collect();
     let pairs: Vec<(u32, u32)> = network.iter().map(|c| (c.i, c.j)).collect();
     crate::rigidity::rattlers(&need, &pairs)
@@ -202,14 +217,18 @@ fn row(
     let n = sys.species.len() as f64;
     let area = sys.pbox.lx * sys.pbox.ly;
     // With rigidity on, the network analysis removes the rattlers (the same rule) on
-    // its way to the game; without it, they are counted here.
+    // its way to the game; without it, they are counted here. With friction a contact
+    // that holds is two bars, a slipping one one bar.
+    let frictional = spec.relax.friction > 0.0;
+    let slip: Vec<bool> = out.springs.iter().map(|s| s.sliding).collect();
+    let sliding = frictional.then_some(slip.as_slice());
     let analysis = if spec.rigidity {
         let disk = disk_flags(sys.shapes, sys.species);
         Some(match spec.matrix_tol {
             None => {
                 let pairs: Vec<(u32, u32, [f64; 2])> =
                     out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
-                let r = crate::rigidity::analyse(&disk, &pairs, &sys.pbox)?;
+                let r = crate::rigidity::analyse_frictional(&disk, &pairs, sliding, &sys.pbox)?;
                 let (largest, spans) = (r.largest_fraction(), r.spans());
                 (r.rattler, largest, spans, r.game.floppy_modes)
             }
@@ -226,8 +245,9 @@ fn row(
                         normal: c.normal,
                     })
                     .collect();
-                let r =
-                    crate::rigidity::analyse_matrix(&disk, &centres, &geo, None, &sys.pbox, tol)?;
+                let r = crate::rigidity::analyse_matrix(
+                    &disk, &centres, &geo, sliding, &sys.pbox, tol,
+                )?;
                 let (largest, spans) = (r.largest_fraction(), r.spans());
                 (r.rattler, largest, spans, r.matrix.floppy_modes)
             }
@@ -237,7 +257,7 @@ fn row(
     };
     let rat = match &analysis {
         Some(a) => a.0.clone(),
-        None => rattlers(sys.shapes, sys.species, &out.network),
+        None => rattlers(sys.shapes, sys.species, &out.network, frictional),
     };
     let kept = rat.iter().filter(|&&r| !r).count();
     let inner = out
@@ -275,6 +295,10 @@ fn row(
         jammed: out.contacts > 0
             && out.converged
             && pressure / spec.relax.stiffness > spec.onset_pressure,
+        sliding: match slip.len() {
+            0 => 0.0,
+            m => slip.iter().filter(|&&s| s).count() as f64 / m as f64,
+        },
     })
 }
 
@@ -387,7 +411,7 @@ pub fn start(
         pbox,
     };
     let t0 = Instant::now();
-    let first = relax(&mut sys, &prep.relax)?;
+    let first = relax_from(&mut sys, &prep.relax, Vec::new())?;
     let phi = prep.area_sum / (sys.pbox.lx * sys.pbox.ly);
     let row0 = row(
         &sys,
@@ -402,6 +426,7 @@ pub fn start(
         pbox: sys.pbox,
         phi,
         network: first.network,
+        springs: first.springs,
     };
     Ok(Packing {
         onset: row0.jammed.then(|| last.clone()),
@@ -479,7 +504,7 @@ pub fn resume(
             .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
             .collect();
         let t = Instant::now();
-        let out = relax(&mut sys, &prep.relax)?;
+        let out = relax_from(&mut sys, &prep.relax, p.last.springs.clone())?;
         let r = row(
             &sys,
             &out,
@@ -505,6 +530,7 @@ pub fn resume(
             pbox: sys.pbox,
             phi: target,
             network: out.network,
+            springs: out.springs,
         };
         if jamming {
             p.onset = Some(p.last.clone());

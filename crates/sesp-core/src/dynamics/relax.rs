@@ -11,8 +11,13 @@
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
 //! through each other. The overdamped step is accepted only if the energy does not
 //! rise (else the step halves), so the energy is monotone.
+//!
+//! With friction (μ > 0, [`super::friction`]) the springs' energy is part of that
+//! energy and their forces and torques part of the rest criterion; a trial step the
+//! overdamped relaxer rejects leaves the springs as they were.
 
 use super::forces::{hertz, Forces, PairList, System};
+use super::friction::{carry, coulomb, Spring};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::Pose;
 
@@ -60,6 +65,9 @@ pub struct RelaxSpec {
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
+    /// Coulomb friction coefficient μ of every contact (0: frictionless, and no
+    /// tangential state is kept at all).
+    pub friction: f64,
 }
 
 /// What a relaxation did.
@@ -80,6 +88,8 @@ pub struct RelaxOutcome {
     pub per_body: Vec<u32>,
     /// The final contact network.
     pub network: Vec<super::forces::PairContact>,
+    /// The tangential springs of `network`'s contacts, in its order (empty when μ = 0).
+    pub springs: Vec<Spring>,
 }
 
 /// Per-body constants: radius of gyration about the origin and bounding radius.
@@ -174,10 +184,38 @@ impl Stall {
 
 type Net = Vec<super::forces::PairContact>;
 
-fn evaluate(sys: &System, k: f64, list: &mut PairList) -> Result<(Forces, usize, Net)> {
+/// The tangential state a trial step starts from: the accepted springs and the poses
+/// they were updated at.
+struct Tangent {
+    mu: f64,
+    match_radius: f64,
+    springs: Vec<Spring>,
+    at: Vec<Pose>,
+}
+
+/// Forces at `sys`'s poses; with friction the springs carried from `tan` there too.
+fn evaluate(
+    sys: &System,
+    k: f64,
+    list: &mut PairList,
+    tan: &Tangent,
+) -> Result<(Forces, usize, Net, Vec<Spring>)> {
     let net = sys.network_listed(list)?;
-    let f = hertz(&net, &sys.poses, k);
-    Ok((f, net.len(), net))
+    let mut f = hertz(&net, &sys.poses, k);
+    let springs = if tan.mu > 0.0 {
+        let mut xi = carry(
+            &tan.springs,
+            &net,
+            &tan.at,
+            &sys.poses,
+            &sys.pbox,
+            tan.match_radius,
+        );
+        coulomb(&net, &mut xi, &sys.poses, k, tan.mu, &mut f)
+    } else {
+        Vec::new()
+    };
+    Ok((f, net.len(), net, springs))
 }
 
 fn per_body(net: &Net, n: usize) -> Vec<u32> {
@@ -231,9 +269,25 @@ fn generalised(f: &Forces, g: &[f64]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Relaxes `sys` in place until rest or `max_steps`.
+/// Relaxes `sys` in place until rest or `max_steps`, from no tangential history.
 pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
+    relax_from(sys, spec, Vec::new())
+}
+
+/// [`relax`] from the tangential `springs` of an earlier state (ignored when μ = 0).
+pub fn relax_from(
+    sys: &mut System,
+    spec: &RelaxSpec,
+    springs: Vec<Spring>,
+) -> Result<RelaxOutcome> {
     positive("stiffness", spec.stiffness)?;
+    if !(spec.friction.is_finite() && spec.friction >= 0.0) {
+        return Err(SespError::invalid(
+            "friction",
+            spec.friction,
+            "finite and >= 0",
+        ));
+    }
     positive("tolerance", spec.tolerance)?;
     positive("max_move", spec.max_move)?;
     if !(spec.dt_factor.is_finite() && spec.dt_factor > 0.0 && spec.dt_factor <= 10.0) {
@@ -250,7 +304,23 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
     // Pairs further apart than ten steps' worst move are left out until someone has
     // moved five (the list is rebuilt then): same contacts, far fewer pair tests.
     let mut list = PairList::new(10.0 * spec.max_move);
-    let (mut f, mut nc, mut net) = evaluate(sys, k, &mut list)?;
+    let thin = sys
+        .shapes
+        .iter()
+        .map(|s| s.thickness())
+        .fold(f64::INFINITY, f64::min);
+    let mut tan = Tangent {
+        mu: spec.friction,
+        match_radius: 0.5 * thin,
+        springs: if spec.friction > 0.0 {
+            springs
+        } else {
+            Vec::new()
+        },
+        at: sys.poses.clone(),
+    };
+    let (mut f, mut nc, mut net, springs) = evaluate(sys, k, &mut list, &tan)?;
+    tan.springs = springs;
     let mut steps = 0u64;
     let mut stall = Stall::new(spec.stall_window);
     let mut stalled = false;
@@ -270,11 +340,15 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                 loop {
                     let trial = advance(&sys.poses, &v, &g, step);
                     let old = std::mem::replace(&mut sys.poses, trial);
-                    let (f2, nc2, net2) = evaluate(sys, k, &mut list)?;
+                    let (f2, nc2, net2, s2) = evaluate(sys, k, &mut list, &tan)?;
                     if f2.energy <= f.energy {
                         f = f2;
                         nc = nc2;
                         net = net2;
+                        if tan.mu > 0.0 {
+                            tan.springs = s2;
+                            tan.at = sys.poses.clone();
+                        }
                         dt = 1.5 * step;
                         break;
                     }
@@ -290,6 +364,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                             contacts: nc,
                             per_body: per_body(&net, sys.poses.len()),
                             network: net,
+                            springs: tan.springs,
                         });
                     }
                 }
@@ -361,10 +436,14 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
                 let step = dt.min(spec.max_move / speed.max(1e-300));
                 sys.poses = advance(&sys.poses, &v, &g, step);
                 wrap(sys);
-                let (f2, nc2, net2) = evaluate(sys, k, &mut list)?;
+                let (f2, nc2, net2, s2) = evaluate(sys, k, &mut list, &tan)?;
                 f = f2;
                 nc = nc2;
                 net = net2;
+                if tan.mu > 0.0 {
+                    tan.springs = s2;
+                    tan.at = sys.poses.clone();
+                }
                 // the stiffest contact sets how long a step may be
                 dt_max = spec.dt_factor / stiff(&f).sqrt();
                 dt = dt.min(dt_max);
@@ -381,6 +460,7 @@ pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
         contacts: nc,
         per_body: per_body(&net, sys.poses.len()),
         network: net,
+        springs: tan.springs,
     })
 }
 
@@ -400,6 +480,7 @@ mod tests {
             dt_factor: 1.0,
             stall_window: 0,
             relaxer,
+            friction: 0.0,
         }
     }
 
@@ -530,6 +611,87 @@ mod tests {
                     "{relaxer:?} {b:?}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn frictional_disks_come_to_rest_inside_the_coulomb_cone() {
+        // a dense bidisperse pile with μ = 0.5: both relaxers reach rest with every net
+        // force and torque (tangential ones included) below the criterion, no spring
+        // outside the cone, and the overdamped energy (springs included) never rising
+        let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+        let dense: Vec<Pose> = (0..36)
+            .map(|k| {
+                let j = (k * 7919 % 36) as f64 * 0.013;
+                Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
+            })
+            .collect();
+        let species: Vec<u32> = (0..36).map(|k| k % 2).collect();
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+            let mut sys = System {
+                shapes: &shapes,
+                species: &species,
+                poses: dense.clone(),
+                pbox: PeriodicBox::new(6.3, 6.3).unwrap(),
+            };
+            let fspec = RelaxSpec {
+                friction: 0.5,
+                rest_depth: 0.0,
+                ..spec(relaxer)
+            };
+            let out = relax(&mut sys, &fspec).unwrap();
+            assert!(
+                out.converged && !out.stalled,
+                "{relaxer:?}: {} steps",
+                out.steps
+            );
+            assert_eq!(out.springs.len(), out.network.len());
+            let (_, r) = body_scales(&sys);
+            assert!(at_rest(&out.forces, &r, &fspec, out.contacts, 6.3 * 6.3));
+            let mut slipping = 0;
+            for (c, s) in out.network.iter().zip(&out.springs) {
+                assert_eq!((c.i, c.j), (s.i, s.j));
+                let cap = 0.5 * c.depth.powf(1.5);
+                assert!(s.force.abs() <= cap * (1.0 + 1e-12), "{relaxer:?}");
+                slipping += s.sliding as usize;
+            }
+            // the dense start slides contacts: some stay at the limit, not all
+            assert!(slipping < out.springs.len(), "{relaxer:?}: {slipping}");
+            // disks held by friction turn (their tangential forces exert torques)
+            assert!(
+                sys.poses.iter().any(|p| p.angle.abs() > 1e-6),
+                "{relaxer:?}"
+            );
+            // and the same pile without friction leaves every disk's angle (torques are
+            // rounding errors there)
+            let mut free = System {
+                shapes: &shapes,
+                species: &species,
+                poses: dense.clone(),
+                pbox: PeriodicBox::new(6.3, 6.3).unwrap(),
+            };
+            let f0 = relax(&mut free, &spec(relaxer)).unwrap();
+            assert!(f0.springs.is_empty());
+            assert!(free.poses.iter().all(|p| p.angle.abs() < 1e-9));
+        }
+    }
+
+    #[test]
+    fn a_negative_friction_is_refused() {
+        let shapes = [Shape::disk(0.5).unwrap()];
+        let mut sys = System {
+            shapes: &shapes,
+            species: &[0, 0],
+            poses: vec![Pose::new(1.0, 1.0, 0.0), Pose::new(1.9, 1.0, 0.0)],
+            pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
+        };
+        for mu in [-0.1, f64::NAN, f64::INFINITY] {
+            let spec = RelaxSpec {
+                friction: mu,
+                ..spec(Relaxer::Fire)
+            };
+            let e = relax(&mut sys, &spec).unwrap_err().to_string();
+            assert!(e.contains("friction"), "{e}");
         }
     }
 }

@@ -1,0 +1,255 @@
+//! Coulomb friction: a tangential spring at every contact point, capped at μ F_n.
+//!
+//! Friction is history: the tangential force of a contact depends on how far its two
+//! surfaces have slid past each other since it formed (Cundall & Strack 1979). Each
+//! contact keeps that stretch ξ along its tangent t = (−n_y, n_x); the force on j is
+//! F_t = −k_t ξ t, and where |k_t ξ| would pass μ F_n the contact slips: ξ is cut back
+//! to μ F_n / k_t, which dissipates the excess. The tangential stiffness is Mindlin's
+//! for Hertz at Poisson ratio 0, k_t = dF_n/dδ = (3/2) k √δ: it vanishes with the
+//! overlap like the normal force, so a contact that opens leaves no spring behind.
+//! The spring's energy ½ k_t ξ² is part of the energy the relaxers lower, and the
+//! forces are its gradient: since k_t grows with δ, a stretched spring also pushes the
+//! bodies apart by ∂(½ k_t ξ²)/∂δ = (3/8) k ξ² / √δ, at most μ²/6 of F_n. Without that
+//! term the overdamped relaxer, which accepts only steps that lower the energy, stalls
+//! short of rest (measured: residual stuck at 3e-4 of the mean force on a dense pile).
+//!
+//! Only the relaxation's motion stretches the springs: a packing increment grows the
+//! particles in place (the affine scaling of the box is the same state in other
+//! units), so a spring keeps its stretch from one increment to the next.
+//!
+//! A contact of the new network inherits the spring of the old contact of the same
+//! pair whose arm from i's origin is nearest to its own, if that is within
+//! `match_radius` (half the thinnest thickness: concave pairs' contact points on
+//! different parts of the outlines are further apart than that). None of this exists
+//! when μ = 0: the frictionless dynamics never builds a spring.
+
+use super::forces::{Forces, PairContact};
+use crate::geometry::{PeriodicBox, Pose};
+use serde::{Deserialize, Serialize};
+
+/// A contact's tangential spring.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spring {
+    /// First body of the contact (i < j).
+    pub i: u32,
+    /// Second body.
+    pub j: u32,
+    /// Contact point minus i's origin when the spring was last updated.
+    pub arm: [f64; 2],
+    /// Stretch along the contact tangent (−n_y, n_x).
+    pub xi: f64,
+    /// Tangential force on j along that tangent, −k_t ξ (|force| ≤ μ F_n).
+    pub force: f64,
+    /// Whether the contact is slipping (|F_t| at μ F_n).
+    pub sliding: bool,
+}
+
+/// The springs of `net` at poses `new`, carried from `old` (the springs at poses
+/// `before`) and stretched by the relative motion of the two surfaces at each contact
+/// point. `old` and `net` are both ordered by (i, j), as the networks are.
+pub fn carry(
+    old: &[Spring],
+    net: &[PairContact],
+    before: &[Pose],
+    new: &[Pose],
+    pbox: &PeriodicBox,
+    match_radius: f64,
+) -> Vec<f64> {
+    let r2 = match_radius * match_radius;
+    let mut start = 0usize;
+    net.iter()
+        .map(|c| {
+            while start < old.len() && (old[start].i, old[start].j) < (c.i, c.j) {
+                start += 1;
+            }
+            let (i, j) = (c.i as usize, c.j as usize);
+            let arm = [c.point[0] - new[i].x, c.point[1] - new[i].y];
+            let mut xi = 0.0;
+            let mut best = r2;
+            for s in old[start..].iter().take_while(|s| (s.i, s.j) == (c.i, c.j)) {
+                let d2 = (s.arm[0] - arm[0]).powi(2) + (s.arm[1] - arm[1]).powi(2);
+                if d2 <= best {
+                    best = d2;
+                    xi = s.xi;
+                }
+            }
+            // motion of each body's material point now at the contact since `before`
+            let moved = |k: usize, a: [f64; 2]| {
+                let d = pbox.wrap([new[k].x - before[k].x, new[k].y - before[k].y]);
+                let (s, co) = (new[k].angle - before[k].angle).sin_cos();
+                // a − R(−Δθ) a: the point's own displacement by the turn
+                let back = [co * a[0] + s * a[1], -s * a[0] + co * a[1]];
+                [d[0] + a[0] - back[0], d[1] + a[1] - back[1]]
+            };
+            let ui = moved(i, arm);
+            let uj = moved(j, [arm[0] - c.branch[0], arm[1] - c.branch[1]]);
+            let t = [-c.normal[1], c.normal[0]];
+            xi + (uj[0] - ui[0]) * t[0] + (uj[1] - ui[1]) * t[1]
+        })
+        .collect()
+}
+
+/// Adds the tangential forces of springs `xi` (one per contact of `net`, cut back to
+/// the Coulomb cone in place) to `f`, with stiffness `k` and friction coefficient `mu`,
+/// and returns the springs.
+pub fn coulomb(
+    net: &[PairContact],
+    xi: &mut [f64],
+    poses: &[Pose],
+    k: f64,
+    mu: f64,
+    f: &mut Forces,
+) -> Vec<Spring> {
+    let mut out = Vec::with_capacity(net.len());
+    for (c, x) in net.iter().zip(xi.iter_mut()) {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let sq = c.depth.sqrt();
+        let kt = 1.5 * k * sq;
+        let cap = mu * k * c.depth * sq;
+        let sliding = kt * x.abs() >= cap;
+        if sliding {
+            *x = x.signum() * cap / kt;
+        }
+        let ft = -kt * *x;
+        // k_t grows with the overlap, so the spring's energy ½ k_t ξ² pushes the bodies
+        // apart by ∂/∂δ of it: the normal part that makes these forces its gradient
+        let fn_extra = 0.375 * k * *x * *x / sq;
+        let (t, n) = ([-c.normal[1], c.normal[0]], c.normal);
+        let fj = [ft * t[0] + fn_extra * n[0], ft * t[1] + fn_extra * n[1]];
+        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
+        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+        f.force[j][0] += fj[0];
+        f.force[j][1] += fj[1];
+        f.force[i][0] -= fj[0];
+        f.force[i][1] -= fj[1];
+        f.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
+        f.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        f.energy += 0.5 * kt * *x * *x;
+        let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
+        f.virial += w;
+        f.virial_abs += w.abs();
+        out.push(Spring {
+            i: c.i,
+            j: c.j,
+            arm: ai,
+            xi: *x,
+            force: ft,
+            sliding,
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::forces::{hertz, System};
+    use crate::geometry::Shape;
+
+    fn pair(dy: f64, angle: f64) -> (Vec<PairContact>, Vec<Pose>) {
+        let s = [Shape::disk(0.5).unwrap()];
+        let sys = System {
+            shapes: &s,
+            species: &[0, 0],
+            poses: vec![Pose::new(2.0, 2.0, 0.0), Pose::new(2.9, 2.0 + dy, angle)],
+            pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
+        };
+        (sys.network().unwrap(), sys.poses)
+    }
+
+    #[test]
+    fn sliding_and_rolling_stretch_the_spring_by_the_surface_motion() {
+        let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
+        let (net0, p0) = pair(0.0, 0.0);
+        let mut xi0 = vec![0.0];
+        let mut f0 = hertz(&net0, &p0, 1.0);
+        let springs = coulomb(&net0, &mut xi0, &p0, 1.0, 10.0, &mut f0);
+        // j slides up by 1e-4 (tangent (0, 1) for normal (1, 0)): ξ = 1e-4
+        let (net1, p1) = pair(1e-4, 0.0);
+        let xi = carry(&springs, &net1, &p0, &p1, &pbox, 0.25);
+        assert!((xi[0] - 1e-4).abs() < 1e-9, "{xi:?}");
+        // j turns by φ about its centre: its surface point at the contact (arm a_j,
+        // pointing to −x) moves by φ ẑ × a_j = φ a_j,x ŷ
+        let aj = net0[0].point[0] - p0[1].x;
+        assert!(aj < 0.0);
+        let (net2, p2) = pair(0.0, 1e-4);
+        let xi = carry(&springs, &net2, &p0, &p2, &pbox, 0.25);
+        assert!((xi[0] - 1e-4 * aj).abs() < 1e-9, "{xi:?}");
+        // i turning the other way moves its surface point along with j's (gears): the
+        // pair rolls and the spring is not stretched; turning the same way doubles it
+        let ai = net0[0].point[0] - p0[0].x;
+        for turn in [-1e-4, 1e-4] {
+            let mut p3 = p2.clone();
+            p3[0] = Pose::new(2.0, 2.0, turn);
+            let xi = carry(&springs, &net2, &p0, &p3, &pbox, 0.25);
+            let want = 1e-4 * aj - turn * ai;
+            assert!((xi[0] - want).abs() < 1e-9, "{turn}: {xi:?} vs {want}");
+        }
+        assert!(
+            (1e-4 * (aj + ai)).abs() < 1e-5,
+            "the gear case nearly cancels"
+        );
+    }
+
+    #[test]
+    fn the_force_is_capped_at_mu_times_the_normal_force() {
+        let (net, p) = pair(0.0, 0.0);
+        let k = 2.0;
+        let fnorm = k * 0.1f64.powf(1.5);
+        let kt = 1.5 * k * 0.1f64.sqrt();
+        for (xi0, mu, want_xi, slides) in [
+            (1e-3, 0.5, 1e-3, false),
+            (1.0, 0.5, 0.5 * fnorm / kt, true),
+            (-1.0, 0.5, -0.5 * fnorm / kt, true),
+        ] {
+            let mut f = hertz(&net, &p, k);
+            let mut xi = vec![xi0];
+            let s = coulomb(&net, &mut xi, &p, k, mu, &mut f);
+            assert!((xi[0] - want_xi).abs() < 1e-15 && s[0].sliding == slides);
+            // the tangential force on j is along −ξ t = −ξ ŷ, and balances i's
+            let ft = -kt * want_xi;
+            assert!((f.force[1][1] - ft).abs() < 1e-12 && (f.force[0][1] + ft).abs() < 1e-12);
+            // and turns both disks the same way (arms a_i along +x, a_j along −x)
+            let (ai, aj) = (net[0].point[0] - p[0].x, net[0].point[0] - p[1].x);
+            assert!((f.torque[1] - aj * ft).abs() < 1e-12);
+            assert!((f.torque[0] + ai * ft).abs() < 1e-12);
+            assert!(f.force[1][1].abs() <= mu * fnorm * (1.0 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn a_spring_follows_its_own_contact_of_a_concave_pair() {
+        // two contacts of one pair: each new contact takes the spring of the old contact
+        // nearest to it, none of a contact too far away
+        let c = |y: f64| PairContact {
+            i: 0,
+            j: 1,
+            point: [1.0, y],
+            normal: [1.0, 0.0],
+            depth: 0.01,
+            branch: [1.0, 0.0],
+        };
+        let old = [
+            Spring {
+                i: 0,
+                j: 1,
+                arm: [1.0, -0.5],
+                xi: 1.0,
+                force: 0.0,
+                sliding: false,
+            },
+            Spring {
+                i: 0,
+                j: 1,
+                arm: [1.0, 0.5],
+                xi: 2.0,
+                force: 0.0,
+                sliding: false,
+            },
+        ];
+        let p = vec![Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0)];
+        let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
+        let xi = carry(&old, &[c(0.49), c(-0.48), c(0.0)], &p, &p, &pbox, 0.1);
+        assert_eq!(xi, vec![2.0, 1.0, 0.0]);
+    }
+}
