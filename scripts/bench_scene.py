@@ -136,7 +136,7 @@ def main() -> int:
         "# What each optional observable costs",
         "",
         "Made by `python scripts/bench_scene.py` (sesp "
-        f"{sesp.__version__}, {platform.machine()}, {sesp.num_threads()} threads, Python "
+        f"{sesp.__version__}, {platform.machine()}, {sesp.num_threads()} thread(s), Python "
         f"{sys.version.split()[0]}). Each scene runs with and without one optional "
         "observable, same seed; *removed* is the wall time saved by leaving it out "
         "(absolute seconds: machine-dependent; the ratio is the stable number). "
@@ -176,7 +176,14 @@ def main() -> int:
             f"{b['onset']:.4f} | {a['rcp']:.4f} → {b['rcp']:.4f} | {a['z_nr_onset']:.2f} → "
             f"{b['z_nr_onset']:.2f} |"
         )
-    lines.append("")
+    lines += [
+        "",
+        "Frictional semicircles stop early: pairs hooked at two contacts lock by friction "
+        "and each growth increment presses them deeper, so the RCP overlap criterion is met "
+        "at low φ without any pressure (docs/hard_cases.md). Frictional disks jam at lower "
+        "φ with fewer contacts, as they should (tests/test_packing_friction.py).",
+        "",
+    ]
     out = Path(__file__).resolve().parents[1] / "docs" / "scene_costs.md"
     out.write_text("\n".join(lines))
     print(f"wrote {out}")
