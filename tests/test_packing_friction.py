@@ -105,3 +105,21 @@ def test_very_rough_disks_jam_at_the_frictional_isostatic_count():
     z = run.value_at(run.onset, "z_nonrattler")
     assert 2.95 < z < 3.2, z
     assert 0.76 < run.onset < 0.82, run.onset
+
+
+def test_the_cli_packs_with_friction(tmp_path):
+    import subprocess
+    import sys
+
+    import polars as pl
+
+    out = tmp_path / "p.parquet"
+    cmd = [sys.executable, "-m", "sesp", "pack", "--disks", "--count", "24", "--quiet"]
+    res = subprocess.run(
+        [*cmd, "--friction", "1.0", "--out", str(out)], capture_output=True, text=True, check=True
+    )
+    assert res.stdout.startswith("RLP (spanning rigid cluster)")
+    frac = pl.read_parquet(out)["sliding_fraction"]
+    assert frac.drop_nans().len() == frac.len()  # computed in every row
+    bad = subprocess.run([*cmd, "--friction", "-1"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "friction" in bad.stderr

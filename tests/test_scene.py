@@ -168,3 +168,26 @@ def test_run_writes_tables_with_scene_metadata(tmp_path):
     assert meta["scene"]["protocol"] == "pairwise"
     assert [st["stage"] for st in meta["stages"]] == ["pairwise", "gofr"]
     assert meta["versions"]["sesp"] == sesp.__version__
+
+
+def test_effects_are_what_the_engine_integrates():
+    """``Scene.effects`` says what the dynamics integrates, and the engine does just
+    that: frictionless disks keep their angles bit for bit and no spring; friction turns
+    them and adds tangential forces; SeSPs always turn."""
+    disks = Scene("packing", DISKS, counts=[8, 8], observables=["rcp", "frames"])
+    assert disks.effects() == ["hertz"]
+    res = run(disks)
+    assert res.metadata()["effects"] == ["hertz"] and "effects: hertz" in res.summary()
+    start, last = res.frames[0]["start"], res.frames[0]["last"]
+    assert (last.poses[:, 2] == start.poses[:, 2]).all()
+    assert "ft" not in res.runs[0].contacts["last"].columns
+    disks.friction = 0.5
+    assert disks.effects() == ["hertz", "rotation", "friction"]
+    res = run(disks)
+    assert (res.frames[0]["last"].poses[:, 2] != start.poses[:, 2]).any()
+    assert "ft" in res.runs[0].contacts["last"].columns
+    assert Scene("packing", [SEMI], counts=[32], observables=["rcp"]).effects() == [
+        "hertz",
+        "rotation",
+    ]
+    assert Scene("pairwise", [SEMI], observables=["excluded_area"]).effects() == []

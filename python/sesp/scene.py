@@ -145,7 +145,8 @@ class Scene:
             state exists; > 0: a capped tangential spring per contact, and rigidity
             counts the contacts that hold as two bars).
         rotation: whether bodies turn; False is allowed only for frictionless disks,
-            whose contacts exert no torque (their torques vanish anyway).
+            whose contacts exert no torque (the engine never integrates their angles;
+            :meth:`effects` says what it integrates).
         preset: accuracy preset, ``"fast"``, ``"default"`` or ``"publication"``.
         accuracy: knob overrides on top of the preset (see :data:`ACCURACY_KNOBS`).
         seed, replicas: replica k runs with seed ``seed + k``.
@@ -379,6 +380,21 @@ class Scene:
             st.append("soda")
         return st
 
+    def effects(self) -> list[str]:
+        """The physics a packing's dynamics integrates (empty for other protocols):
+        ``"hertz"`` normal contacts always; ``"rotation"`` unless every body is a
+        frictionless disk (whose contacts act through its centre, so the engine does
+        not integrate its angle); ``"friction"`` (tangential springs) only when μ > 0."""
+        if self.protocol != "packing":
+            return []
+        out = ["hertz"]
+        disks = all(s.params["kind"] == "disk" for s in self.shapes)
+        if self.friction > 0 or not disks:
+            out.append("rotation")
+        if self.friction > 0:
+            out.append("friction")
+        return out
+
     def wants_pebble_game(self) -> bool:
         """The pebble game runs only where RLP is located or rigidity is asked for."""
         return self.protocol == "packing" and bool({"rlp", "rigidity"} & set(self.observables))
@@ -456,6 +472,7 @@ class SceneResult:
 
         return {
             "scene": self.scene.to_dict(),
+            "effects": self.scene.effects(),
             "stages": [{"stage": s, "replica": r, "seconds": t} for s, r, t in self.stages],
             "versions": {
                 "sesp": _sesp.__version__,
@@ -483,6 +500,8 @@ class SceneResult:
             f"scene {self.scene.name!r} ({self.scene.protocol}, "
             f"{self.scene.replicas} replica(s)); stages: {', '.join(self.computed)}"
         ]
+        if self.scene.effects():
+            lines.append("  effects: " + ", ".join(self.scene.effects()))
         t = self.tables.get("values")
         if t is not None:
             for row in t.iter_rows(named=True):

@@ -252,4 +252,79 @@ mod tests {
         let xi = carry(&old, &[c(0.49), c(-0.48), c(0.0)], &p, &p, &pbox, 0.1);
         assert_eq!(xi, vec![2.0, 1.0, 0.0]);
     }
+
+    #[test]
+    fn the_forces_are_the_gradient_of_the_energy() {
+        // Two semicircles touching, springs stretched beforehand (inside the cone):
+        // E(q) = Σ (2/5) k δ^{5/2} + ½ k_t ξ² with ξ carried from q0 to q; the force and
+        // torque on each body must be −∂E/∂(x, y, θ) at q0 (central differences).
+        let s = [Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-4)).unwrap()];
+        let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
+        let q0 = vec![
+            Pose::new(3.0, 3.0, 0.0),
+            Pose::new(0.82, 3.05, std::f64::consts::PI + 0.3),
+        ];
+        let (k, mu) = (1.0, 10.0);
+        let net_at = |poses: &[Pose]| {
+            System {
+                shapes: &s,
+                species: &[0, 0],
+                poses: poses.to_vec(),
+                pbox,
+            }
+            .network()
+            .unwrap()
+        };
+        let net0 = net_at(&q0);
+        assert!(!net0.is_empty());
+        // springs at q0: a third of the cap, alternating in sign
+        let springs0: Vec<Spring> = net0
+            .iter()
+            .enumerate()
+            .map(|(m, c)| Spring {
+                i: c.i,
+                j: c.j,
+                arm: [c.point[0] - q0[0].x, c.point[1] - q0[0].y],
+                xi: if m % 2 == 0 { 1.0 } else { -1.0 } * mu * c.depth / 1.5 / 3.0,
+                force: 0.0,
+                sliding: false,
+            })
+            .collect();
+        let at = |poses: &[Pose]| {
+            let net = net_at(poses);
+            let mut xi = carry(&springs0, &net, &q0, poses, &pbox, 0.1);
+            let mut f = hertz(&net, poses, k);
+            let sp = coulomb(&net, &mut xi, poses, k, mu, &mut f);
+            assert!(sp.iter().all(|s| !s.sliding));
+            f
+        };
+        let f0 = at(&q0);
+        let h = 1e-6;
+        for body in 0..2 {
+            for d in 0..3 {
+                let shifted = |sign: f64| {
+                    let mut q = q0.clone();
+                    let p = &mut q[body];
+                    match d {
+                        0 => p.x += sign * h,
+                        1 => p.y += sign * h,
+                        _ => p.angle += sign * h,
+                    }
+                    at(&q).energy
+                };
+                let grad = (shifted(1.0) - shifted(-1.0)) / (2.0 * h);
+                let force = match d {
+                    0 => f0.force[body][0],
+                    1 => f0.force[body][1],
+                    _ => f0.torque[body],
+                };
+                let scale = f0.mean_force;
+                assert!(
+                    (grad + force).abs() < 1e-5 * scale,
+                    "body {body} coordinate {d}: -dE/dq {} vs {force}",
+                    -grad
+                );
+            }
+        }
+    }
 }

@@ -260,12 +260,13 @@ fn point_speed(v: &[[f64; 3]], g: &[f64], r: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn generalised(f: &Forces, g: &[f64]) -> Vec<[f64; 3]> {
+/// Generalised forces (F, τ / g); bodies that do not `turn` get no rotational part.
+fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
     f.force
         .iter()
         .zip(&f.torque)
-        .zip(g)
-        .map(|((fv, t), g)| [fv[0], fv[1], t / g])
+        .zip(g.iter().zip(turns))
+        .map(|((fv, t), (g, &turn))| [fv[0], fv[1], if turn { t / g } else { 0.0 }])
         .collect()
 }
 
@@ -300,6 +301,13 @@ pub fn relax_from(
     wrap(sys);
     let area = sys.pbox.lx * sys.pbox.ly;
     let (g, r) = body_scales(sys);
+    // A frictionless disk's contacts all act through its centre: its rotation is not
+    // integrated at all (its angle stays the bits it had), only rounding would turn it.
+    let turns: Vec<bool> = sys
+        .species
+        .iter()
+        .map(|&s| spec.friction > 0.0 || sys.shapes[s as usize].vertices().len() != 1)
+        .collect();
     let k = spec.stiffness;
     // Pairs further apart than ten steps' worst move are left out until someone has
     // moved five (the list is rebuilt then): same contacts, far fewer pair tests.
@@ -334,7 +342,7 @@ pub fn relax_from(
                     stalled = true;
                     break;
                 }
-                let v = generalised(&f, &g);
+                let v = generalised(&f, &g, &turns);
                 let speed = point_speed(&v, &g, &r);
                 let mut step = dt.min(spec.max_move / speed.max(1e-300));
                 loop {
@@ -391,7 +399,7 @@ pub fn relax_from(
                     stalled = true;
                     break;
                 }
-                let fg = generalised(&f, &g);
+                let fg = generalised(&f, &g, &turns);
                 let p: f64 = v
                     .iter()
                     .zip(&fg)
@@ -662,8 +670,7 @@ mod tests {
                 sys.poses.iter().any(|p| p.angle.abs() > 1e-6),
                 "{relaxer:?}"
             );
-            // and the same pile without friction leaves every disk's angle (torques are
-            // rounding errors there)
+            // and the same pile without friction does not turn them at all
             let mut free = System {
                 shapes: &shapes,
                 species: &species,
@@ -672,7 +679,7 @@ mod tests {
             };
             let f0 = relax(&mut free, &spec(relaxer)).unwrap();
             assert!(f0.springs.is_empty());
-            assert!(free.poses.iter().all(|p| p.angle.abs() < 1e-9));
+            assert!(free.poses.iter().all(|p| p.angle == 0.0));
         }
     }
 
