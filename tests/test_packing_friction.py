@@ -123,3 +123,26 @@ def test_the_cli_packs_with_friction(tmp_path):
     assert frac.drop_nans().len() == frac.len()  # computed in every row
     bad = subprocess.run([*cmd, "--friction", "-1"], capture_output=True, text=True)
     assert bad.returncode != 0 and "friction" in bad.stderr
+
+
+def test_force_network_draws_each_contact_and_marks_the_sliding_ones(small, tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.colors import to_rgba
+
+    c = small.contacts["last"]
+    ax = sesp.plot.force_network(small.frames["last"], c)
+    ax.figure.savefig(tmp_path / "forces.png")
+    lines = ax.collections[-1]
+    # two segments per contact (centroid to point to centroid), nine periodic shifts
+    assert len(lines.get_segments()) == 2 * 9 * c.height
+    red = to_rgba("tab:red")
+    n_red = sum(tuple(x) == red for x in lines.get_colors())
+    assert n_red == 2 * 9 * int(c["sliding"].sum())
+    # widths follow the normal force: the deepest contact's lines are the widest
+    assert max(lines.get_linewidths()) == pytest.approx(
+        2.5 * c["depth"].max() ** 1.5 / (c["depth"].to_numpy() ** 1.5).mean()
+    )
+    with pytest.raises(sesp.ParameterError, match="contacts lacks columns"):
+        sesp.plot.force_network(small.frames["last"], c.drop("depth"))

@@ -156,6 +156,62 @@ def rigid_clusters(conf, analysis, ax=None, title: str | None = None):
     return ax
 
 
+def force_network(
+    conf, contacts: pl.DataFrame, stiffness: float = 1.0, ax=None, title: str | None = None
+):
+    """The contact forces of a packing frame as force chains: for every contact point a
+    line from each body's centroid to the point, its width proportional to the normal
+    force k δ^{3/2} (relative to the mean), over the particles in light grey. With
+    friction (a ``sliding`` column, :func:`sesp.pack` ``friction > 0``) the contacts
+    that slide at the Coulomb limit are red. ``contacts`` is ``run.contacts[label]``
+    of the same frame."""
+    from matplotlib.collections import LineCollection
+
+    need = {"i", "j", "x", "y", "depth", "bx", "by"}
+    if not need <= set(contacts.columns):
+        raise ParameterError(
+            f"contacts lacks columns {sorted(need - set(contacts.columns))}: pass "
+            "PackingRun.contacts[label]"
+        )
+    ax = conf.plot(ax=ax, color_by=["#e4e4e4"] * conf.n)
+    if contacts.height == 0:
+        return ax
+    poses = conf.poses
+    cent = np.array([s.centroid for s in conf.shapes])[conf.species]
+    cos, sin = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    # each body's centroid in the lab frame (the pose places the curve's centre)
+    c_lab = poses[:, :2] + np.stack(
+        [cos * cent[:, 0] - sin * cent[:, 1], sin * cent[:, 0] + cos * cent[:, 1]], axis=1
+    )
+    i = contacts["i"].to_numpy()
+    j = contacts["j"].to_numpy()
+    point = contacts.select("x", "y").to_numpy()
+    branch = contacts.select("bx", "by").to_numpy()
+    # j's centroid at its image next to i: i's origin + branch + (j's centroid - origin)
+    cj = poses[i, :2] + branch + (c_lab[j] - poses[j, :2])
+    force = stiffness * contacts["depth"].to_numpy() ** 1.5
+    width = 2.5 * force / force.mean()
+    slides = (
+        contacts["sliding"].to_numpy()
+        if "sliding" in contacts.columns
+        else np.zeros(len(i), dtype=bool)
+    )
+    lx, ly = conf.box
+    segs, widths, colours = [], [], []
+    for shift in [(dx, dy) for dx in (-lx, 0, lx) for dy in (-ly, 0, ly)]:
+        off = np.array(shift)
+        for a, b in ((c_lab[i], point), (point, cj)):
+            segs.extend(np.stack([a + off, b + off], axis=1))
+            widths.extend(width)
+            colours.extend(np.where(slides, "tab:red", "black"))
+    ax.add_collection(LineCollection(segs, linewidths=widths, colors=colours, zorder=3))
+    ax.set_xlim(0, lx)
+    ax.set_ylim(0, ly)
+    sliding = f", {slides.mean():.0%} sliding" if "sliding" in contacts.columns else ""
+    ax.set_title(title or f"φ = {conf.packing_fraction:.3f}: {len(i)} contacts{sliding}")
+    return ax
+
+
 def pair_placements(result, count: int = 12, ax=None, seed: int = 0):
     """The pairwise method as a picture: the fixed particle (black) and ``count`` of the
     allowed placements of the second (true outlines coloured by Δθ), drawn at random
