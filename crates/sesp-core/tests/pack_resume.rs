@@ -64,8 +64,19 @@ fn timeless(mut p: Packing) -> Packing {
 
 #[test]
 fn a_resumed_run_is_the_uninterrupted_run() {
+    resumes_exactly(spec());
+}
+
+#[test]
+fn a_resumed_frictional_run_is_the_uninterrupted_run() {
+    // the tangential springs are part of the state a checkpoint must carry
+    let mut spec = spec();
+    spec.relax.friction = 0.5;
+    resumes_exactly(spec);
+}
+
+fn resumes_exactly(spec: PackSpec) {
     let (shapes, species, poses, pbox) = start();
-    let spec = spec();
     let full = pack(
         &shapes,
         &species,
@@ -76,6 +87,8 @@ fn a_resumed_run_is_the_uninterrupted_run() {
     )
     .unwrap();
     assert!(full.rcp.is_some() && full.onset.is_some() && !full.frames.is_empty());
+    let springs = full.last.springs.len();
+    assert_eq!(springs > 0, spec.relax.friction > 0.0, "{springs} springs");
     let n = full.rows.len();
     assert!(n > 8, "{n} rows");
     for stop in [2, 3, n / 2, n - 1] {
