@@ -178,10 +178,11 @@ def main() -> int:
         )
     lines += [
         "",
-        "Frictional semicircles stop early: pairs hooked at two contacts lock by friction "
-        "and each growth increment presses them deeper, so the RCP overlap criterion is met "
-        "at low φ without any pressure (docs/hard_cases.md). Frictional disks jam at lower "
-        "φ with fewer contacts, as they should (tests/test_packing_friction.py).",
+        "Frictional semicircles hook into a loose network of locked pairs: with the "
+        "`fast` preset's coarse increments the locked pairs can reach the 5 % RCP overlap "
+        "before any pressure; with finer increments they jam by pressure far below the "
+        "frictionless onset (docs/hard_cases.md, docs/decisions.md). Frictional disks jam "
+        "at lower φ with fewer contacts, as they should (tests/test_packing_friction.py).",
         "",
     ]
     out = Path(__file__).resolve().parents[1] / "docs" / "scene_costs.md"

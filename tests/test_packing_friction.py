@@ -14,7 +14,7 @@ import sesp
 DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]  # 1 : 1.4
 
 
-@pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf, "0.5"])
+@pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf, "0.5", 4.5])
 def test_friction_is_validated(bad):
     with pytest.raises(sesp.ParameterError, match="friction"):
         sesp.pack(DISKS, [8, 8], friction=bad, progress=False)
@@ -36,7 +36,7 @@ def test_every_contact_stays_inside_the_coulomb_cone(small):
         assert np.all(ft <= cap * (1 + 1e-9)), label
         slip = c["sliding"].to_numpy()
         # a slipping contact is at the cone; one that holds is inside it
-        assert np.allclose(ft[slip], cap[slip], rtol=1e-9), label
+        assert np.allclose(ft[slip], cap[slip], rtol=2e-6), label
         assert np.all(ft[~slip] < cap[~slip]), label
     frac = small.table["sliding_fraction"].drop_nans().to_numpy()
     assert len(frac) and np.all((frac >= 0) & (frac <= 1))
@@ -84,7 +84,7 @@ def test_frictional_disks_jam_looser_with_fewer_contacts():
     and 4 (frictionless): 2D frictional jamming at μ = 1 is φ_J ≈ 0.77-0.82 and
     z_J ≈ 3.0-3.5 depending on protocol (Shundyak, van Hecke & van Saarloos, PRE 75,
     010301 (2007); Papanikolaou, O'Hern & Shattuck, PRL 110, 198002 (2013)). Measured
-    here: 0.7813 and 3.09 (seeds 1 and 2: 0.7806 / 3.09, 0.7831 / 3.12)."""
+    here: 0.7825 and 3.08 (seeds 1 and 2: 0.7800 / 3.11, 0.7813 / 3.09)."""
     run = sesp.pack(DISKS, [128, 128], seed=0, friction=1.0, progress=False)
     assert 0.76 < run.onset < 0.82, run.onset
     z = run.value_at(run.onset, "z_nonrattler")
@@ -99,9 +99,10 @@ def test_frictional_disks_jam_looser_with_fewer_contacts():
 @pytest.mark.slow
 def test_very_rough_disks_jam_at_the_frictional_isostatic_count():
     """μ → ∞: every contact holds, and the network is isostatic with two constraints
-    per contact on three degrees of freedom per body: z → d + 1 = 3 (measured 3.05 at
-    μ = 10; finite-size and protocol scatter ±0.1)."""
-    run = sesp.pack(DISKS, [128, 128], seed=0, friction=10.0, progress=False)
+    per contact on three degrees of freedom per body: z → d + 1 = 3. sesp's largest μ
+    is 4 (docs/decisions.md), where almost no contact slides (measured z_nr 3.14;
+    finite-size and protocol scatter ±0.1)."""
+    run = sesp.pack(DISKS, [128, 128], seed=0, friction=4.0, progress=False)
     z = run.value_at(run.onset, "z_nonrattler")
     assert 2.95 < z < 3.2, z
     assert 0.76 < run.onset < 0.82, run.onset

@@ -53,7 +53,7 @@ def test_scene_round_trips_through_toml(tmp_path):
         ({"protocol": "pairwise", "observables": ["volume"]}, "'volume' is not an observable"),
         (
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "friction": -0.3},
-            "friction = -0.3 must be a number >= 0",
+            "friction = -0.3 must be a number in 0 <= friction <= 4",
         ),
         (
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "rotation": False},

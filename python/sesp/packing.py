@@ -82,10 +82,12 @@ class PackingRun:
     Attributes:
         table: one row per accepted increment: ``phi, number_density, z, z_nonrattler,
             rattler_fraction, pressure, energy, max_overlap, steps, seconds, converged,
-            jammed, stalled, rigid_fraction, spans, floppy_modes`` (``max_overlap`` in
-            units of the thinnest thickness; ``stalled``: the relaxation stopped at a
-            kinked energy minimum, see ``stall_window``; ``rigid_fraction`` the largest
-            rigid cluster's share of all bodies).
+            jammed, stalled, rigid_fraction, spans, floppy_modes, sliding_fraction``
+            (``max_overlap`` in units of the thinnest thickness; ``stalled``: the
+            relaxation stopped at a kinked energy minimum, see ``stall_window``;
+            ``rigid_fraction`` the largest rigid cluster's share of all bodies;
+            ``sliding_fraction`` the share of contacts at the Coulomb limit, NaN
+            without friction).
         rlp, rcp: packing fractions (NaN where not reached).
         onset: the first φ jammed by pressure, bisected like RLP (NaN where none).
             Frictionless non-spherical particles jam hypostatically (z < 6): the
@@ -96,7 +98,8 @@ class PackingRun:
             reached), ``"last"``, and with ``frame_every`` one ``"phi=0.3000"`` per
             multiple passed (the first accepted state at or past it).
         contacts: per frame label, a Polars table of its contact points (i, j, point,
-            normal, depth, branch vector).
+            normal, depth, branch vector; with friction also ``ft``, the tangential
+            force on j along (-ny, nx), and ``sliding``).
         parameters: what was run.
         resumed_at: rows the run read from its checkpoint (None: it started afresh).
     """
@@ -319,9 +322,12 @@ def pack(
             arguments and path, it resumes from the file instead of starting over and
             gives the uninterrupted run's result (wall times aside). A file written by
             a run with other arguments or another sesp version is refused.
-        friction: Coulomb μ of every contact (0: frictionless; see the module docs).
-            Column ``sliding_fraction`` is the fraction of contacts at the Coulomb
-            limit, and :meth:`PackingRun.rigidity` plays those as one bar.
+        friction: Coulomb μ of every contact, 0 <= μ <= 4 (0: frictionless; see the
+            module docs). The spring's energy ½ k_t ξ² depends on the overlap, so a
+            stretched spring also pushes its bodies apart, by at most (μ²/6) F_n at the
+            Coulomb limit (included in the pressure). Column ``sliding_fraction`` is the
+            fraction of contacts within 1e-6 of the Coulomb limit, and
+            :meth:`PackingRun.rigidity` plays those as one bar.
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
     ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
@@ -364,8 +370,12 @@ def pack(
         )
     matrix_tol = 1e-8 if rigidity == "matrix" else None
     friction = _convert.real("friction", friction)
-    if not (math.isfinite(friction) and friction >= 0):
-        raise ParameterError(f"friction = {friction!r} must be finite and >= 0 (Coulomb μ)")
+    if not 0 <= friction <= 4:
+        raise ParameterError(
+            f"friction = {friction!r} is out of range: 0 <= friction <= 4 (Coulomb μ; "
+            "above 4 a spring at the Coulomb limit makes its contact's normal stiffness "
+            "negative, docs/decisions.md)"
+        )
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
         if not 0 < frame_every < 1:

@@ -156,9 +156,7 @@ def rigid_clusters(conf, analysis, ax=None, title: str | None = None):
     return ax
 
 
-def force_network(
-    conf, contacts: pl.DataFrame, stiffness: float = 1.0, ax=None, title: str | None = None
-):
+def force_network(conf, contacts: pl.DataFrame, ax=None, title: str | None = None):
     """The contact forces of a packing frame as force chains: for every contact point a
     line from each body's centroid to the point, its width proportional to the normal
     force k δ^{3/2} (relative to the mean), over the particles in light grey. With
@@ -189,7 +187,7 @@ def force_network(
     branch = contacts.select("bx", "by").to_numpy()
     # j's centroid at its image next to i: i's origin + branch + (j's centroid - origin)
     cj = poses[i, :2] + branch + (c_lab[j] - poses[j, :2])
-    force = stiffness * contacts["depth"].to_numpy() ** 1.5
+    force = contacts["depth"].to_numpy() ** 1.5  # ∝ k δ^{3/2}; widths are relative
     width = 2.5 * force / force.mean()
     slides = (
         contacts["sliding"].to_numpy()

@@ -208,8 +208,12 @@ class Scene:
         for k in self.accuracy:
             if k not in ACCURACY_KNOBS:
                 out.append(f"accuracy.{k} is not an accuracy knob; known: {ACCURACY_KNOBS}")
-        if not (isinstance(self.friction, int | float) and self.friction >= 0):
-            out.append(f"friction = {self.friction!r} must be a number >= 0")
+        if not (
+            isinstance(self.friction, int | float)
+            and not isinstance(self.friction, bool)
+            and 0 <= self.friction <= 4
+        ):
+            out.append(f"friction = {self.friction!r} must be a number in 0 <= friction <= 4")
         elif self.friction > 0 and not self.rotation:
             out.append(
                 f"rotation = false with friction = {self.friction!r}: tangential forces "

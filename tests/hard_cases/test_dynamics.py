@@ -38,7 +38,7 @@ def test_hooked_frictional_arcs_lock_inside_the_cone():
         tolerance=1e-3,
         progress=False,
     )
-    assert run.table["converged"].all()
+    assert run.table["converged"].all() and not run.table["stalled"].any()
     assert np.isfinite(run.table["energy"].to_numpy()).all()
     c = run.contacts["rcp"]
     cap = 0.5 * c["depth"].to_numpy() ** 1.5

@@ -13,9 +13,12 @@
 //! term the overdamped relaxer, which accepts only steps that lower the energy, stalls
 //! short of rest (measured: residual stuck at 3e-4 of the mean force on a dense pile).
 //!
-//! Only the relaxation's motion stretches the springs: a packing increment grows the
-//! particles in place (the affine scaling of the box is the same state in other
-//! units), so a spring keeps its stretch from one increment to the next.
+//! A packing increment stretches them too: scaling every origin by s (the box's affine
+//! step; growing the particles in place is the same state in other units) moves j's
+//! material point at a contact by (s − 1) b relative to i's, b the branch vector, whose
+//! tangential part is (s − 1) b·t. That is zero for disks (b along the normal) but not
+//! for other shapes; [`carry`] adds it to the springs it carries (`strain` = (s − 1) / s
+//! times the new branch).
 //!
 //! A contact of the new network inherits the spring of the old contact of the same
 //! pair whose arm from i's origin is nearest to its own, if that is within
@@ -26,6 +29,11 @@
 use super::forces::{Forces, PairContact};
 use crate::geometry::{PeriodicBox, Pose};
 use serde::{Deserialize, Serialize};
+
+/// A contact within this relative distance of the Coulomb limit counts as sliding: a
+/// contact capped at one step and pressed deeper by rounding-level motion at the next
+/// is still at the limit.
+pub const SLIDING: f64 = 1e-6;
 
 /// A contact's tangential spring.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -46,7 +54,9 @@ pub struct Spring {
 
 /// The springs of `net` at poses `new`, carried from `old` (the springs at poses
 /// `before`) and stretched by the relative motion of the two surfaces at each contact
-/// point. `old` and `net` are both ordered by (i, j), as the networks are.
+/// point, plus `strain` × branch·t for a carried spring (an affine step in between, see
+/// the module docs; 0 within a relaxation). `old` and `net` are both ordered by (i, j),
+/// as the networks are.
 pub fn carry(
     old: &[Spring],
     net: &[PairContact],
@@ -54,6 +64,7 @@ pub fn carry(
     new: &[Pose],
     pbox: &PeriodicBox,
     match_radius: f64,
+    strain: f64,
 ) -> Vec<f64> {
     let r2 = match_radius * match_radius;
     let mut start = 0usize;
@@ -64,13 +75,14 @@ pub fn carry(
             }
             let (i, j) = (c.i as usize, c.j as usize);
             let arm = [c.point[0] - new[i].x, c.point[1] - new[i].y];
+            let t = [-c.normal[1], c.normal[0]];
             let mut xi = 0.0;
             let mut best = r2;
             for s in old[start..].iter().take_while(|s| (s.i, s.j) == (c.i, c.j)) {
                 let d2 = (s.arm[0] - arm[0]).powi(2) + (s.arm[1] - arm[1]).powi(2);
                 if d2 <= best {
                     best = d2;
-                    xi = s.xi;
+                    xi = s.xi + strain * (c.branch[0] * t[0] + c.branch[1] * t[1]);
                 }
             }
             // motion of each body's material point now at the contact since `before`
@@ -83,7 +95,6 @@ pub fn carry(
             };
             let ui = moved(i, arm);
             let uj = moved(j, [arm[0] - c.branch[0], arm[1] - c.branch[1]]);
-            let t = [-c.normal[1], c.normal[0]];
             xi + (uj[0] - ui[0]) * t[0] + (uj[1] - ui[1]) * t[1]
         })
         .collect()
@@ -106,10 +117,11 @@ pub fn coulomb(
         let sq = c.depth.sqrt();
         let kt = 1.5 * k * sq;
         let cap = mu * k * c.depth * sq;
-        let sliding = kt * x.abs() >= cap;
-        if sliding {
+        if kt * x.abs() > cap {
             *x = x.signum() * cap / kt;
         }
+        // at the limit to within rounding of the steps that keep a state at rest
+        let sliding = kt * x.abs() >= (1.0 - SLIDING) * cap;
         let ft = -kt * *x;
         // k_t grows with the overlap, so the spring's energy ½ k_t ξ² pushes the bodies
         // apart by ∂/∂δ of it: the normal part that makes these forces its gradient
@@ -166,14 +178,14 @@ mod tests {
         let springs = coulomb(&net0, &mut xi0, &p0, 1.0, 10.0, &mut f0);
         // j slides up by 1e-4 (tangent (0, 1) for normal (1, 0)): ξ = 1e-4
         let (net1, p1) = pair(1e-4, 0.0);
-        let xi = carry(&springs, &net1, &p0, &p1, &pbox, 0.25);
+        let xi = carry(&springs, &net1, &p0, &p1, &pbox, 0.25, 0.0);
         assert!((xi[0] - 1e-4).abs() < 1e-9, "{xi:?}");
         // j turns by φ about its centre: its surface point at the contact (arm a_j,
         // pointing to −x) moves by φ ẑ × a_j = φ a_j,x ŷ
         let aj = net0[0].point[0] - p0[1].x;
         assert!(aj < 0.0);
         let (net2, p2) = pair(0.0, 1e-4);
-        let xi = carry(&springs, &net2, &p0, &p2, &pbox, 0.25);
+        let xi = carry(&springs, &net2, &p0, &p2, &pbox, 0.25, 0.0);
         assert!((xi[0] - 1e-4 * aj).abs() < 1e-9, "{xi:?}");
         // i turning the other way moves its surface point along with j's (gears): the
         // pair rolls and the spring is not stretched; turning the same way doubles it
@@ -181,7 +193,7 @@ mod tests {
         for turn in [-1e-4, 1e-4] {
             let mut p3 = p2.clone();
             p3[0] = Pose::new(2.0, 2.0, turn);
-            let xi = carry(&springs, &net2, &p0, &p3, &pbox, 0.25);
+            let xi = carry(&springs, &net2, &p0, &p3, &pbox, 0.25, 0.0);
             let want = 1e-4 * aj - turn * ai;
             assert!((xi[0] - want).abs() < 1e-9, "{turn}: {xi:?} vs {want}");
         }
@@ -249,7 +261,7 @@ mod tests {
         ];
         let p = vec![Pose::new(0.0, 0.0, 0.0), Pose::new(1.0, 0.0, 0.0)];
         let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
-        let xi = carry(&old, &[c(0.49), c(-0.48), c(0.0)], &p, &p, &pbox, 0.1);
+        let xi = carry(&old, &[c(0.49), c(-0.48), c(0.0)], &p, &p, &pbox, 0.1, 0.0);
         assert_eq!(xi, vec![2.0, 1.0, 0.0]);
     }
 
@@ -292,7 +304,7 @@ mod tests {
             .collect();
         let at = |poses: &[Pose]| {
             let net = net_at(poses);
-            let mut xi = carry(&springs0, &net, &q0, poses, &pbox, 0.1);
+            let mut xi = carry(&springs0, &net, &q0, poses, &pbox, 0.1, 0.0);
             let mut f = hertz(&net, poses, k);
             let sp = coulomb(&net, &mut xi, poses, k, mu, &mut f);
             assert!(sp.iter().all(|s| !s.sliding));

@@ -145,7 +145,7 @@ pub struct Packing {
 /// First bytes of a serialised [`Packing`]: the format is postcard's encoding of these
 /// structs, which changes with them, so a checkpoint is read only by the version
 /// that wrote it.
-const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), "\n");
+const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 2\n");
 
 impl Packing {
     /// The run as bytes (f64 bit for bit), for checkpoints: [`Packing::from_bytes`]
@@ -411,7 +411,7 @@ pub fn start(
         pbox,
     };
     let t0 = Instant::now();
-    let first = relax_from(&mut sys, &prep.relax, Vec::new())?;
+    let first = relax_from(&mut sys, &prep.relax, Vec::new(), 0.0)?;
     let phi = prep.area_sum / (sys.pbox.lx * sys.pbox.ly);
     let row0 = row(
         &sys,
@@ -504,7 +504,12 @@ pub fn resume(
             .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
             .collect();
         let t = Instant::now();
-        let out = relax_from(&mut sys, &prep.relax, p.last.springs.clone())?;
+        let out = relax_from(
+            &mut sys,
+            &prep.relax,
+            p.last.springs.clone(),
+            (scale - 1.0) / scale,
+        )?;
         let r = row(
             &sys,
             &out,

@@ -21,6 +21,12 @@ use super::friction::{carry, coulomb, Spring};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::Pose;
 
+/// Largest friction coefficient: at fixed stretch a spring at the Coulomb limit adds
+/// (μ²/6) F_n to the normal force (the gradient of its energy, see
+/// [`super::friction`]), and the contact's normal stiffness k √δ (3/2 − μ²/12) turns
+/// negative beyond μ = √18 ≈ 4.24.
+pub const MAX_FRICTION: f64 = 4.0;
+
 /// Which relaxer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Relaxer {
@@ -65,8 +71,11 @@ pub struct RelaxSpec {
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
-    /// Coulomb friction coefficient μ of every contact (0: frictionless, and no
-    /// tangential state is kept at all).
+    /// Coulomb friction coefficient μ of every contact, 0 ..= [`MAX_FRICTION`] (0:
+    /// frictionless, and no tangential state is kept at all). FIRE's step cap
+    /// (`dt_factor`) counts normal stiffness only; tangential springs can make a disk's
+    /// rotation up to 4× stiffer, which FIRE's restarts absorb at `dt_factor` ≤ 1 (the
+    /// frictional tests) but which larger factors may not.
     pub friction: f64,
 }
 
@@ -191,6 +200,9 @@ struct Tangent {
     match_radius: f64,
     springs: Vec<Spring>,
     at: Vec<Pose>,
+    /// The affine step's strain still to add to the carried springs (see
+    /// [`super::friction::carry`]); cleared after the first evaluation.
+    strain: f64,
 }
 
 /// Forces at `sys`'s poses; with friction the springs carried from `tan` there too.
@@ -210,6 +222,7 @@ fn evaluate(
             &sys.poses,
             &sys.pbox,
             tan.match_radius,
+            tan.strain,
         );
         coulomb(&net, &mut xi, &sys.poses, k, tan.mu, &mut f)
     } else {
@@ -272,21 +285,24 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
 
 /// Relaxes `sys` in place until rest or `max_steps`, from no tangential history.
 pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
-    relax_from(sys, spec, Vec::new())
+    relax_from(sys, spec, Vec::new(), 0.0)
 }
 
-/// [`relax`] from the tangential `springs` of an earlier state (ignored when μ = 0).
+/// [`relax`] from the tangential `springs` of an earlier state (ignored when μ = 0),
+/// whose origins were then scaled by s to give `sys`: `strain` = (s − 1) / s (0 for
+/// none; see [`super::friction`]).
 pub fn relax_from(
     sys: &mut System,
     spec: &RelaxSpec,
     springs: Vec<Spring>,
+    strain: f64,
 ) -> Result<RelaxOutcome> {
     positive("stiffness", spec.stiffness)?;
-    if !(spec.friction.is_finite() && spec.friction >= 0.0) {
+    if !(0.0..=MAX_FRICTION).contains(&spec.friction) {
         return Err(SespError::invalid(
             "friction",
             spec.friction,
-            "finite and >= 0",
+            format!("0 <= friction <= {MAX_FRICTION}"),
         ));
     }
     positive("tolerance", spec.tolerance)?;
@@ -326,9 +342,11 @@ pub fn relax_from(
             Vec::new()
         },
         at: sys.poses.clone(),
+        strain,
     };
     let (mut f, mut nc, mut net, springs) = evaluate(sys, k, &mut list, &tan)?;
     tan.springs = springs;
+    tan.strain = 0.0;
     let mut steps = 0u64;
     let mut stall = Stall::new(spec.stall_window);
     let mut stalled = false;
@@ -663,7 +681,7 @@ mod tests {
                 assert!(s.force.abs() <= cap * (1.0 + 1e-12), "{relaxer:?}");
                 slipping += s.sliding as usize;
             }
-            // the dense start slides contacts: some stay at the limit, not all
+            // not every contact is at the limit
             assert!(slipping < out.springs.len(), "{relaxer:?}: {slipping}");
             // disks held by friction turn (their tangential forces exert torques)
             assert!(
@@ -692,7 +710,7 @@ mod tests {
             poses: vec![Pose::new(1.0, 1.0, 0.0), Pose::new(1.9, 1.0, 0.0)],
             pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
         };
-        for mu in [-0.1, f64::NAN, f64::INFINITY] {
+        for mu in [-0.1, f64::NAN, f64::INFINITY, 4.5] {
             let spec = RelaxSpec {
                 friction: mu,
                 ..spec(Relaxer::Fire)
