@@ -230,6 +230,27 @@ pub struct Forces {
     pub max_depth: f64,
 }
 
+impl Forces {
+    /// Adds force `fj` on j at contact `c` (and −`fj` on i) with the torques it exerts
+    /// about each origin and its virial; returns i's arm to the contact point.
+    pub(crate) fn apply(&mut self, c: &PairContact, poses: &[Pose], fj: [f64; 2]) -> [f64; 2] {
+        let (i, j) = (c.i as usize, c.j as usize);
+        // arms from each origin to the contact point (j's origin at its image near i)
+        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
+        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+        self.force[j][0] += fj[0];
+        self.force[j][1] += fj[1];
+        self.force[i][0] -= fj[0];
+        self.force[i][1] -= fj[1];
+        self.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
+        self.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
+        self.virial += w;
+        self.virial_abs += w.abs();
+        ai
+    }
+}
+
 /// Hertzian forces of `network` on `n` bodies at `poses` with stiffness `k`.
 pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
     let n = poses.len();
@@ -244,22 +265,9 @@ pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
     };
     let mut total = 0.0;
     for c in network {
-        let (i, j) = (c.i as usize, c.j as usize);
         let mag = k * c.depth * c.depth.sqrt();
-        let fj = [mag * c.normal[0], mag * c.normal[1]];
-        // arms from each origin to the contact point (j's origin at its image near i)
-        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
-        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
-        f.force[j][0] += fj[0];
-        f.force[j][1] += fj[1];
-        f.force[i][0] -= fj[0];
-        f.force[i][1] -= fj[1];
-        f.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
-        f.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        f.apply(c, poses, [mag * c.normal[0], mag * c.normal[1]]);
         f.energy += 0.4 * mag * c.depth;
-        let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
-        f.virial += w;
-        f.virial_abs += w.abs();
         f.max_depth = f.max_depth.max(c.depth);
         total += mag;
     }

@@ -113,7 +113,6 @@ pub fn coulomb(
 ) -> Vec<Spring> {
     let mut out = Vec::with_capacity(net.len());
     for (c, x) in net.iter().zip(xi.iter_mut()) {
-        let (i, j) = (c.i as usize, c.j as usize);
         let sq = c.depth.sqrt();
         let kt = 1.5 * k * sq;
         let cap = mu * k * c.depth * sq;
@@ -128,18 +127,8 @@ pub fn coulomb(
         let fn_extra = 0.375 * k * *x * *x / sq;
         let (t, n) = ([-c.normal[1], c.normal[0]], c.normal);
         let fj = [ft * t[0] + fn_extra * n[0], ft * t[1] + fn_extra * n[1]];
-        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
-        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
-        f.force[j][0] += fj[0];
-        f.force[j][1] += fj[1];
-        f.force[i][0] -= fj[0];
-        f.force[i][1] -= fj[1];
-        f.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
-        f.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        let ai = f.apply(c, poses, fj);
         f.energy += 0.5 * kt * *x * *x;
-        let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
-        f.virial += w;
-        f.virial_abs += w.abs();
         out.push(Spring {
             i: c.i,
             j: c.j,
