@@ -91,24 +91,32 @@ def shared(a, b) -> tuple[bool, list[str]]:
     return not same, keys
 
 
+def with_and_without(kw: dict, observables: list, added: dict):
+    """Runs the scene ``kw`` without and with the fields ``added`` (same seed): both
+    results and their wall times."""
+    kw = dict(kw)
+    proto = kw.pop("protocol")
+    shapes = kw.pop("shapes")
+    base = dict(kw, observables=observables)
+    t0 = time.perf_counter()
+    without = run(Scene(proto, shapes, **base))
+    t1 = time.perf_counter()
+    with_ = run(Scene(proto, shapes, **(base | added)))
+    t2 = time.perf_counter()
+    return without, with_, t1 - t0, t2 - t1
+
+
 def main() -> int:
     rows = []
     for label, kw, base, extra in CASES:
-        kw = dict(kw)
-        proto = kw.pop("protocol")
-        shapes = kw.pop("shapes")
-        t0 = time.perf_counter()
-        without = run(Scene(proto, shapes, observables=base, **kw))
-        t1 = time.perf_counter()
-        with_ = run(Scene(proto, shapes, observables=base + [extra], **kw))
-        t2 = time.perf_counter()
+        without, with_, wo, w = with_and_without(kw, base, {"observables": base + [extra]})
         ok, keys = shared(without.values[0], with_.values[0])
         diff = [k for k in keys if without.values[0][k] != with_.values[0][k]]
         rows.append(
             {
                 "case": label,
-                "with_s": t2 - t1,
-                "without_s": t1 - t0,
+                "with_s": w,
+                "without_s": wo,
                 "stages_with": with_.seconds(),
                 "stages_without": without.seconds(),
                 "same": ok,
@@ -116,22 +124,12 @@ def main() -> int:
                 "diff": diff,
             }
         )
-        print(
-            f"{label}: with {t2 - t1:.2f} s, without {t1 - t0:.2f} s, shared values "
-            f"identical: {ok} {diff}"
-        )
+        print(f"{label}: with {w:.2f} s, without {wo:.2f} s, shared values identical: {ok} {diff}")
     effects = []
     for label, kw, obs, extra in EFFECTS:
-        kw = dict(kw)
-        proto = kw.pop("protocol")
-        shapes = kw.pop("shapes")
-        t0 = time.perf_counter()
-        without = run(Scene(proto, shapes, observables=obs, **kw))
-        t1 = time.perf_counter()
-        with_ = run(Scene(proto, shapes, observables=obs, **kw, **extra))
-        t2 = time.perf_counter()
-        effects.append((label, t2 - t1, t1 - t0, without.values[0], with_.values[0]))
-        print(f"{label}: with {t2 - t1:.2f} s, without {t1 - t0:.2f} s")
+        without, with_, wo, w = with_and_without(kw, obs, extra)
+        effects.append((label, w, wo, without.values[0], with_.values[0]))
+        print(f"{label}: with {w:.2f} s, without {wo:.2f} s")
     lines = [
         "# What each optional observable costs",
         "",

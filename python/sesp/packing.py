@@ -45,6 +45,9 @@ from .errors import Interrupted, ParameterError
 from .shape import Shape
 
 RELAXERS = ("fire", "overdamped")
+#: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
+#: √18 ≈ 4.24 a spring at the Coulomb limit makes its contact's normal stiffness negative.
+MAX_FRICTION = 4.0
 _CHECKPOINT = "sesp packing checkpoint"
 
 
@@ -370,11 +373,11 @@ def pack(
         )
     matrix_tol = 1e-8 if rigidity == "matrix" else None
     friction = _convert.real("friction", friction)
-    if not 0 <= friction <= 4:
+    if not 0 <= friction <= MAX_FRICTION:
         raise ParameterError(
-            f"friction = {friction!r} is out of range: 0 <= friction <= 4 (Coulomb μ; "
-            "above 4 a spring at the Coulomb limit makes its contact's normal stiffness "
-            "negative, docs/decisions.md)"
+            f"friction = {friction!r} is out of range: 0 <= friction <= {MAX_FRICTION:g} "
+            f"(Coulomb μ; above {MAX_FRICTION:g} a spring at the Coulomb limit makes its "
+            "contact's normal stiffness negative, docs/decisions.md)"
         )
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)

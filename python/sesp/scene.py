@@ -26,6 +26,7 @@ import polars as pl
 
 from . import _sesp
 from .errors import ParameterError
+from .packing import MAX_FRICTION
 from .shape import Shape
 
 if sys.version_info >= (3, 11):
@@ -211,9 +212,12 @@ class Scene:
         if not (
             isinstance(self.friction, int | float)
             and not isinstance(self.friction, bool)
-            and 0 <= self.friction <= 4
+            and 0 <= self.friction <= MAX_FRICTION
         ):
-            out.append(f"friction = {self.friction!r} must be a number in 0 <= friction <= 4")
+            out.append(
+                f"friction = {self.friction!r} must be a number in "
+                f"0 <= friction <= {MAX_FRICTION:g}"
+            )
         elif self.friction > 0 and not self.rotation:
             out.append(
                 f"rotation = false with friction = {self.friction!r}: tangential forces "

@@ -965,35 +965,36 @@ fn pack<'py>(
     rows.set_item("spans", col(&|r| r.spans as u8 as f64))?;
     rows.set_item("floppy_modes", col(&|r| r.floppy_modes as f64))?;
     // NaN: not computed (no contact can slip without friction)
-    let slip = |r: &sesp_core::dynamics::Row| if friction > 0.0 { r.sliding } else { f64::NAN };
+    let frictional = friction > 0.0;
+    let slip = |r: &sesp_core::dynamics::Row| if frictional { r.sliding } else { f64::NAN };
     rows.set_item("sliding_fraction", col(&slip))?;
     d.set_item("rows", rows)?;
     d.set_item(
         "onset",
         r.onset
             .as_ref()
-            .map(|f| frame_dict(py, f, friction > 0.0))
+            .map(|f| frame_dict(py, f, frictional))
             .transpose()?,
     )?;
     d.set_item(
         "rlp",
         r.rlp
             .as_ref()
-            .map(|f| frame_dict(py, f, friction > 0.0))
+            .map(|f| frame_dict(py, f, frictional))
             .transpose()?,
     )?;
     d.set_item(
         "rcp",
         r.rcp
             .as_ref()
-            .map(|f| frame_dict(py, f, friction > 0.0))
+            .map(|f| frame_dict(py, f, frictional))
             .transpose()?,
     )?;
-    d.set_item("last", frame_dict(py, &r.last, friction > 0.0)?)?;
+    d.set_item("last", frame_dict(py, &r.last, frictional)?)?;
     let kept: Vec<Bound<'py, PyDict>> = r
         .frames
         .iter()
-        .map(|f| frame_dict(py, f, friction > 0.0))
+        .map(|f| frame_dict(py, f, frictional))
         .collect::<PyResult<_>>()?;
     d.set_item("frames", kept)?;
     d.set_item("interrupted", r.interrupted)?;

@@ -14,6 +14,15 @@ use crate::geometry::cells::CellGrid;
 use crate::geometry::{contacts, within, PeriodicBox, Pose, Shape};
 use rayon::prelude::*;
 
+/// Per body, whether it is a disk (a single-vertex centre line): its contacts act
+/// through its centre.
+pub(crate) fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
+    species
+        .iter()
+        .map(|&s| shapes[s as usize].vertices().len() == 1)
+        .collect()
+}
+
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
 const CHUNK: usize = 64;
 

@@ -20,7 +20,7 @@
 //! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
 //!   thinnest particle thickness; beyond it contacts are aphysical.
 
-use super::forces::{PairContact, System};
+use super::forces::{disk_flags, PairContact, System};
 use super::friction::Spring;
 use super::relax::{relax_from, RelaxSpec};
 use crate::error::{Result, SespError};
@@ -177,14 +177,6 @@ impl Packing {
     }
 }
 
-/// Per body, whether it is a disk (a single-vertex centre line).
-fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
-    species
-        .iter()
-        .map(|&s| shapes[s as usize].vertices().len() == 1)
-        .collect()
-}
-
 /// Rattlers removed iteratively by the crate's one rule
 /// ([`crate::rigidity::min_contacts`], or [`crate::rigidity::MIN_FRICTIONAL_CONTACTS`]
 /// with `friction`): a body with fewer contacts among the remaining bodies is a
@@ -195,13 +187,7 @@ pub fn rattlers(
     network: &[PairContact],
     friction: bool,
 ) -> Vec<bool> {
-    let need: Vec<u32> = disk_flags(shapes, species)
-        .into_iter()
-        .map(|d| match friction {
-            true => crate::rigidity::MIN_FRICTIONAL_CONTACTS,
-            false => crate::rigidity::min_contacts(d),
-        })
-        .collect();
+    let need = crate::rigidity::needed_contacts(&disk_flags(shapes, species), friction);
     let pairs: Vec<(u32, u32)> = network.iter().map(|c| (c.i, c.j)).collect();
     crate::rigidity::rattlers(&need, &pairs)
 }

@@ -16,7 +16,7 @@
 //! energy and their forces and torques part of the rest criterion; a trial step the
 //! overdamped relaxer rejects leaves the springs as they were.
 
-use super::forces::{hertz, Forces, PairList, System};
+use super::forces::{disk_flags, hertz, Forces, PairList, System};
 use super::friction::{carry, coulomb, Spring};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::Pose;
@@ -205,6 +205,16 @@ struct Tangent {
     strain: f64,
 }
 
+impl Tangent {
+    /// Takes the springs of an accepted state at `poses` as the new start.
+    fn accept(&mut self, springs: Vec<Spring>, poses: &[Pose]) {
+        if self.mu > 0.0 {
+            self.springs = springs;
+            self.at = poses.to_vec();
+        }
+    }
+}
+
 /// Forces at `sys`'s poses; with friction the springs carried from `tan` there too.
 fn evaluate(
     sys: &System,
@@ -319,10 +329,9 @@ pub fn relax_from(
     let (g, r) = body_scales(sys);
     // A frictionless disk's contacts all act through its centre: its rotation is not
     // integrated at all (its angle stays the bits it had), only rounding would turn it.
-    let turns: Vec<bool> = sys
-        .species
-        .iter()
-        .map(|&s| spec.friction > 0.0 || sys.shapes[s as usize].vertices().len() != 1)
+    let turns: Vec<bool> = disk_flags(sys.shapes, sys.species)
+        .into_iter()
+        .map(|disk| spec.friction > 0.0 || !disk)
         .collect();
     let k = spec.stiffness;
     // Pairs further apart than ten steps' worst move are left out until someone has
@@ -371,10 +380,7 @@ pub fn relax_from(
                         f = f2;
                         nc = nc2;
                         net = net2;
-                        if tan.mu > 0.0 {
-                            tan.springs = s2;
-                            tan.at = sys.poses.clone();
-                        }
+                        tan.accept(s2, &sys.poses);
                         dt = 1.5 * step;
                         break;
                     }
@@ -466,10 +472,7 @@ pub fn relax_from(
                 f = f2;
                 nc = nc2;
                 net = net2;
-                if tan.mu > 0.0 {
-                    tan.springs = s2;
-                    tan.at = sys.poses.clone();
-                }
+                tan.accept(s2, &sys.poses);
                 // the stiffest contact sets how long a step may be
                 dt_max = spec.dt_factor / stiff(&f).sqrt();
                 dt = dt.min(dt_max);

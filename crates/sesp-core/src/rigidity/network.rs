@@ -72,6 +72,17 @@ pub fn min_contacts(disk: bool) -> u32 {
     }
 }
 
+/// Per body, the fewest contacts that hold it: [`MIN_FRICTIONAL_CONTACTS`] with
+/// friction, else [`min_contacts`] (`disk` true for a disk).
+pub fn needed_contacts(disk: &[bool], frictional: bool) -> Vec<u32> {
+    disk.iter()
+        .map(|&d| match frictional {
+            true => MIN_FRICTIONAL_CONTACTS,
+            false => min_contacts(d),
+        })
+        .collect()
+}
+
 /// Rattlers of a network: a body with fewer than `need[body]` contacts among the
 /// remaining bodies is one, and removing it may make its neighbours rattlers.
 pub fn rattlers(need: &[u32], pairs: &[(u32, u32)]) -> Vec<bool> {
@@ -141,10 +152,7 @@ fn select(
         let mut seen = std::collections::HashSet::new();
         candidates.retain(|&c| seen.insert(pairs[c]));
     }
-    let need: Vec<u32> = match sliding {
-        Some(_) => vec![MIN_FRICTIONAL_CONTACTS; n],
-        None => disk.iter().map(|&d| min_contacts(d)).collect(),
-    };
+    let need = needed_contacts(disk, sliding.is_some());
     let listed: Vec<(u32, u32)> = candidates.iter().map(|&c| pairs[c]).collect();
     let rattler = rattlers(&need, &listed);
     candidates.retain(|&c| !rattler[pairs[c].0 as usize] && !rattler[pairs[c].1 as usize]);
