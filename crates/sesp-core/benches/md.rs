@@ -5,7 +5,7 @@
 //! runs them; their contacts are placed on the exact curve.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use sesp_core::dynamics::{hertz, System};
+use sesp_core::dynamics::{hertz, PairList, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
 use sesp_core::sampling::{rsa, RsaSpec};
@@ -61,6 +61,15 @@ fn bench_md(c: &mut Criterion) {
             g.throughput(Throughput::Elements(n));
             g.bench_with_input(BenchmarkId::new(label, format!("n={n}")), &sys, |b, sys| {
                 b.iter(|| hertz(&sys.network().unwrap(), &sys.poses, 1.0))
+            });
+            // A relaxation step: the pair list (and each pair's segment pairs) built,
+            // as between rebuilds (the relaxation's skin: 10 × 0.05 × thinnest thickness).
+            let thin = shapes.iter().map(|s| s.thickness()).fold(f64::INFINITY, f64::min);
+            let mut list = PairList::new(0.5 * thin);
+            sys.network_listed(&mut list).unwrap();
+            let id = BenchmarkId::new(format!("{label}_listed"), format!("n={n}"));
+            g.bench_with_input(id, &sys, |b, sys| {
+                b.iter(|| hertz(&sys.network_listed(&mut list).unwrap(), &sys.poses, 1.0))
             });
         }
     }

@@ -1,5 +1,7 @@
 //! The Verlet pair list changes nothing: along random walks of overlapping bodies, the
-//! listed network is the plain one, contact for contact, in the same order.
+//! listed network (contacts searched among each pair's kept segment pairs) is the plain
+//! one (contacts searched through the capsule hierarchies), contact for contact, bit for
+//! bit, in the same order.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -49,8 +51,10 @@ fn semicircles_cusps_and_disks_keep_their_contacts() {
     let semi = Shape::sesp(2.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
     let cusp = Shape::sesp(0.5, 1.0, 0.1, None, 1.0, Some(1e-3)).unwrap();
     let disk = Shape::disk(0.4).unwrap();
-    let shapes = [semi, cusp, disk];
-    let species: Vec<u32> = (0..60).map(|k| k % 3).collect();
+    // a closed ring with corners: long nested overlaps, many segment pairs per contact
+    let ring = Shape::sesp(8.0, 0.0, 0.1, None, 1.0, Some(1e-3)).unwrap();
+    let shapes = [semi, cusp, disk, ring];
+    let species: Vec<u32> = (0..60).map(|k| k % 4).collect();
     // random steps of 0.002 against a skin of 0.1: a handful of rebuilds in 300 steps
     let builds = walk(&shapes, species.clone(), 7.0, 0.002, 0.1);
     assert!((2..100).contains(&builds), "{builds} builds");

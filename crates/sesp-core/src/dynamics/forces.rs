@@ -11,7 +11,9 @@
 
 use crate::error::Result;
 use crate::geometry::cells::CellGrid;
-use crate::geometry::{contacts, within, PeriodicBox, Pose, Shape};
+use crate::geometry::{
+    contact_reach, contacts, contacts_among, near_segments, NearPair, PeriodicBox, Pose, Shape,
+};
 use rayon::prelude::*;
 
 /// Per body, whether it is a disk (a single-vertex centre line): its contacts act
@@ -25,6 +27,10 @@ pub(crate) fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
 
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
 const CHUNK: usize = 64;
+
+/// Slack on the pair list's distance bounds for the rounding of distances computed in
+/// different frames: a segment pair is left out only when it is surely out of reach.
+const SURE: f64 = 1e-9;
 
 /// One contact point between bodies i < j.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -60,19 +66,32 @@ impl System<'_> {
     /// [`System::network`] through a pair list: the same contacts in the same order
     /// (a pair left out cannot touch), rebuilding the list when it is stale.
     pub fn network_listed(&self, list: &mut PairList) -> Result<Vec<PairContact>> {
-        if list.stale(self) {
-            list.pairs = self.pairs_within(list.skin)?;
-            list.anchor = self.poses.clone();
-            list.pbox = Some(self.pbox);
-            list.builds += 1;
-        }
-        let chunks: Vec<Result<Vec<PairContact>>> = list
-            .pairs
+        let moved = match list.moves(self) {
+            Some(m) => m,
+            None => {
+                list.build(self)?;
+                vec![0.0; self.poses.len()]
+            }
+        };
+        let list = &*list;
+        let idx: Vec<usize> = (0..list.pairs.len()).collect();
+        let chunks: Vec<Result<Vec<PairContact>>> = idx
             .par_chunks(CHUNK * 4)
             .map(|chunk| {
                 let mut out = Vec::new();
-                for &(i, j) in chunk {
-                    self.pair_contacts(i as usize, j, &mut out)?;
+                let mut near = Vec::new();
+                for &k in chunk {
+                    let (i, j) = list.pairs[k];
+                    // A segment pair that was further than reach + the two bodies'
+                    // moves cannot be within reach now; most listed pairs are all such.
+                    let far = list.reach[k] + moved[i as usize] + moved[j as usize] + SURE;
+                    if list.closest[k] >= far {
+                        continue;
+                    }
+                    near.clear();
+                    let segs = &list.segments[list.first[k] as usize..list.first[k + 1] as usize];
+                    near.extend(segs.iter().filter(|s| s.distance < far).map(|s| (s.i, s.j)));
+                    self.pair_contacts_among(i as usize, j, &near, &mut out)?;
                 }
                 Ok(out)
             })
@@ -80,8 +99,11 @@ impl System<'_> {
         joined(chunks)
     }
 
-    /// The pairs i < j whose outlines are within `gap`, ordered by i, then by j.
-    fn pairs_within(&self, gap: f64) -> Result<Vec<(u32, u32)>> {
+    /// The pairs i < j whose outlines are within `gap`, ordered by i, then by j, each
+    /// with its segment pairs that can touch before the bodies have moved by `gap`
+    /// ([`near_segments`]).
+    #[allow(clippy::type_complexity)]
+    fn pairs_within(&self, gap: f64) -> Result<Vec<(u32, u32, Vec<NearPair>)>> {
         let widest = self
             .shapes
             .iter()
@@ -91,8 +113,8 @@ impl System<'_> {
             let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
             let a = &self.shapes[self.species[i] as usize];
             let b = &self.shapes[self.species[j as usize] as usize];
-            if within(a, pi, b, pj, Some(&self.pbox), gap)? {
-                out.push((i as u32, j));
+            if let Some(segs) = near_segments(a, pi, b, pj, Some(&self.pbox), gap)? {
+                out.push((i as u32, j, segs));
             }
             Ok(())
         })
@@ -156,6 +178,31 @@ impl System<'_> {
         Ok(())
     }
 
+    /// [`System::pair_contacts`] searching only the segment pairs `near`.
+    fn pair_contacts_among(
+        &self,
+        i: usize,
+        j: u32,
+        near: &[(u32, u32)],
+        out: &mut Vec<PairContact>,
+    ) -> Result<()> {
+        let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
+        let a = &self.shapes[self.species[i] as usize];
+        let b = &self.shapes[self.species[j as usize] as usize];
+        let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
+        for c in contacts_among(a, pi, b, pj, Some(&self.pbox), near)? {
+            out.push(PairContact {
+                i: i as u32,
+                j,
+                point: c.point,
+                normal: c.normal,
+                depth: c.depth,
+                branch,
+            });
+        }
+        Ok(())
+    }
+
     /// Every contact point of every touching pair, ordered by i, then by j.
     pub fn network(&self) -> Result<Vec<PairContact>> {
         let reach = 2.0
@@ -170,14 +217,25 @@ impl System<'_> {
 
 /// The pairs that can touch before some body has moved by half a skin: a Verlet list
 /// for [`System::network_listed`]. Built from the cell grid with the exact outlines
-/// (pairs within `skin` of each other, [`within`]), it is rebuilt when a body's
-/// fastest-moving point (|Δx| + R |Δθ|) has travelled more than `skin` / 2 since: two
-/// bodies that were `skin` apart cannot have met before. Near jamming the bodies barely
-/// move, so most evaluations skip the broad phase and every non-touching pair.
+/// (pairs within `skin` of each other, [`crate::geometry::within`]), it is rebuilt when
+/// a body's fastest-moving point (|Δx| + R |Δθ|) has travelled more than `skin` / 2
+/// since: two bodies that were `skin` apart cannot have met before. Near jamming the
+/// bodies barely move, so most evaluations skip the broad phase and every non-touching
+/// pair. The same bound holds segment by segment, so each pair also keeps the segment
+/// pairs within `skin` ([`near_segments`]) and its contacts are searched among those
+/// alone: the capsule hierarchy is walked once per build, not at every step.
 #[derive(Debug, Clone, Default)]
 pub struct PairList {
     skin: f64,
     pairs: Vec<(u32, u32)>,
+    /// Pair k's segment pairs that can touch (see [`near_segments`]) are
+    /// `segments[first[k]..first[k + 1]]`: the narrow phase skips the hierarchy walk.
+    segments: Vec<NearPair>,
+    first: Vec<u32>,
+    /// Pair k's smallest segment distance at the build.
+    closest: Vec<f64>,
+    /// Pair k's [`contact_reach`].
+    reach: Vec<f64>,
     anchor: Vec<Pose>,
     pbox: Option<PeriodicBox>,
     /// Lists built so far (for the benchmarks and tests).
@@ -193,20 +251,53 @@ impl PairList {
         }
     }
 
-    fn stale(&self, sys: &System) -> bool {
+    /// How far each body's fastest point has moved since the build (|Δx| + R |Δθ|), or
+    /// None when the list is stale: the box changed or some body moved beyond half the
+    /// skin.
+    fn moves(&self, sys: &System) -> Option<Vec<f64>> {
         if self.pbox != Some(sys.pbox) || self.anchor.len() != sys.poses.len() {
-            return true;
+            return None;
         }
         let half = 0.5 * self.skin;
-        sys.poses
-            .iter()
-            .zip(&self.anchor)
-            .zip(sys.species)
-            .any(|((p, q), &s)| {
-                let d = sys.pbox.wrap([p.x - q.x, p.y - q.y]);
-                let r = sys.shapes[s as usize].bounding_radius();
-                d[0].hypot(d[1]) + r * (p.angle - q.angle).abs() > half
-            })
+        let mut out = Vec::with_capacity(sys.poses.len());
+        for ((p, q), &s) in sys.poses.iter().zip(&self.anchor).zip(sys.species) {
+            let d = sys.pbox.wrap([p.x - q.x, p.y - q.y]);
+            let r = sys.shapes[s as usize].bounding_radius();
+            let m = d[0].hypot(d[1]) + r * (p.angle - q.angle).abs();
+            if m > half {
+                return None;
+            }
+            out.push(m);
+        }
+        Some(out)
+    }
+
+    /// Rebuilds the list at `sys`'s poses.
+    fn build(&mut self, sys: &System) -> Result<()> {
+        let near = sys.pairs_within(self.skin)?;
+        self.pairs.clear();
+        self.segments.clear();
+        self.first.clear();
+        self.closest.clear();
+        self.reach.clear();
+        for (i, j, segs) in near {
+            let a = &sys.shapes[sys.species[i as usize] as usize];
+            let b = &sys.shapes[sys.species[j as usize] as usize];
+            self.reach.push(contact_reach(a, b));
+            self.pairs.push((i, j));
+            self.first.push(self.segments.len() as u32);
+            let d = segs
+                .iter()
+                .map(|s| s.distance)
+                .fold(f64::INFINITY, f64::min);
+            self.closest.push(d);
+            self.segments.extend(segs);
+        }
+        self.first.push(self.segments.len() as u32);
+        self.anchor = sys.poses.clone();
+        self.pbox = Some(sys.pbox);
+        self.builds += 1;
+        Ok(())
     }
 }
 

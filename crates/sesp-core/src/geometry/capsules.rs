@@ -46,6 +46,8 @@ impl Node {
 #[derive(Debug, Clone)]
 pub struct CapsuleTree {
     nodes: Vec<Node>,
+    /// Node of each segment's leaf.
+    leaf: Vec<u32>,
 }
 
 /// A rigid map taking b's body frame into a's (rotation, then translation).
@@ -67,6 +69,12 @@ impl Rel {
         }
     }
 
+    /// cos and sin of the rotation.
+    #[inline]
+    pub(crate) fn cos_sin(&self) -> (f64, f64) {
+        (self.c, self.s)
+    }
+
     #[inline]
     pub(crate) fn apply(&self, p: [f64; 2]) -> [f64; 2] {
         [
@@ -86,7 +94,13 @@ impl CapsuleTree {
         );
         let mut nodes = Vec::with_capacity(2 * segments.len());
         build(segments, 0, segments.len(), &mut nodes);
-        CapsuleTree { nodes }
+        let mut leaf = vec![0u32; segments.len()];
+        for (k, n) in nodes.iter().enumerate() {
+            if n.is_leaf() {
+                leaf[n.first as usize] = k as u32;
+            }
+        }
+        CapsuleTree { nodes, leaf }
     }
 
     /// Number of nodes (2 × segments − 1).
@@ -281,6 +295,36 @@ pub(crate) fn find_near(
             let [l, r] = children(tb, ib);
             stack.push((ia, r));
             stack.push((ia, l));
+        }
+    }
+    false
+}
+
+/// [`find_near`] restricted to the segment pairs `pairs` (a superset of the pairs it
+/// would visit, in its visiting order, e.g. what it found with a wider margin): the
+/// same leaf tests, so the same visits in the same order, without walking the trees.
+/// The dynamics keeps such lists per body pair while the bodies barely move.
+pub(crate) fn find_near_among(
+    ta: &CapsuleTree,
+    tb: &CapsuleTree,
+    rel: &Rel,
+    margin: f64,
+    pairs: &[(u32, u32)],
+    mut visit: impl FnMut(u32, u32, f64) -> bool,
+) -> bool {
+    let lim2 = margin * margin;
+    for &(i, j) in pairs {
+        let na = &ta.nodes[ta.leaf[i as usize] as usize];
+        let nb = &tb.nodes[tb.leaf[j as usize] as usize];
+        let bm = rel.apply(nb.mid);
+        let reach = margin + na.reach + nb.reach;
+        let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
+        if dx * dx + dy * dy >= reach * reach {
+            continue;
+        }
+        let d2 = segment_segment_d2(na.p, na.q, rel.apply(nb.p), rel.apply(nb.q));
+        if d2 < lim2 && visit(i, j, d2) {
+            return true;
         }
     }
     false

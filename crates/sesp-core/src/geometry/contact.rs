@@ -12,9 +12,9 @@
 //! local minimum of the curves' distance. Depth and normal are then smooth functions of
 //! the poses (no V-grooves at the polyline's kinks), whatever the sampling tolerance.
 
-use super::capsules::find_near;
+use super::capsules::{find_near, find_near_among};
 use super::curve::{closest_points, Side};
-use super::overlap::{pair_frame, segment_pair};
+use super::overlap::{check_pair, pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
@@ -153,6 +153,72 @@ pub fn within(
     ))
 }
 
+/// A segment pair of two placed shapes and its centre-line distance at that placement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearPair {
+    /// Segment of a.
+    pub i: u32,
+    /// Segment of b.
+    pub j: u32,
+    /// Distance between the two centre-line segments (between the centres for disks).
+    pub distance: f64,
+}
+
+/// The segment pairs of the two shapes that can touch before their points have moved
+/// by `gap` in all, in the order [`contacts`] visits them, or None when the shapes are
+/// not within `gap` ([`within`]). [`contacts_among`] with this list finds the same
+/// contacts as [`contacts`] while the bound holds, and a pair whose distance less the
+/// bodies' moves is beyond [`contact_reach`] can be left out of it: the dynamics keeps
+/// one list per listed pair and so skips the hierarchy walk at every step.
+pub fn near_segments(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    gap: f64,
+) -> Result<Option<Vec<NearPair>>> {
+    let slack = a.chord_error() + b.chord_error();
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack + gap)? else {
+        return Ok(None);
+    };
+    let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
+    if disk(a) && disk(b) {
+        let (x, y) = (f.iso.translation.x, f.iso.translation.y);
+        let distance = x.hypot(y);
+        return Ok((distance < f.margin + gap).then(|| {
+            vec![NearPair {
+                i: 0,
+                j: 0,
+                distance,
+            }]
+        }));
+    }
+    let mut out = Vec::new();
+    find_near(
+        a.capsules(),
+        b.capsules(),
+        &f.rel,
+        f.margin + slack + gap,
+        false,
+        |i, j, d2| {
+            out.push(NearPair {
+                i,
+                j,
+                distance: d2.sqrt(),
+            });
+            false
+        },
+    );
+    Ok((!out.is_empty()).then_some(out))
+}
+
+/// The centre-line distance below which a segment pair of a and b takes part in their
+/// contacts: the sum of half-widths widened by the chord errors.
+pub fn contact_reach(a: &Shape, b: &Shape) -> f64 {
+    a.radius() + b.radius() + a.chord_error() + b.chord_error()
+}
+
 /// Every contact between the two thick shapes (empty when they do not overlap).
 pub fn contacts(
     a: &Shape,
@@ -161,22 +227,43 @@ pub fn contacts(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<Contact>> {
-    // The true curves may be closer than the polylines by the chord errors.
-    let slack = a.chord_error() + b.chord_error();
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack)? else {
-        return Ok(Vec::new());
-    };
-    let m = f.margin;
-    let reach = m + slack;
+    contacts_by(a, pa, b, pb, pbox, None)
+}
+
+/// [`contacts`] searching only the segment pairs `near` ([`near_segments`] of an
+/// earlier placement, still valid while the bodies' points have moved less than its
+/// gap in all): the same contacts, bit for bit, without the hierarchy walk.
+pub fn contacts_among(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    near: &[(u32, u32)],
+) -> Result<Vec<Contact>> {
+    contacts_by(a, pa, b, pb, pbox, Some(near))
+}
+
+/// [`contacts`] over the segment pairs the hierarchy finds (`near` None) or a list.
+fn contacts_by(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    near: Option<&[(u32, u32)]>,
+) -> Result<Vec<Contact>> {
     let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
     if disk(a) && disk(b) {
         // Two disks touch once, along the line of centres (coincident centres fall
-        // through to the general path, which picks a normal).
+        // through to the general path, which picks a normal). No frame is needed.
+        check_pair(a, pa, b, pb, pbox)?;
         let mut d = [pb.x - pa.x, pb.y - pa.y];
         if let Some(bx) = pbox {
             d = bx.wrap(d);
         }
         let r = d[0].hypot(d[1]);
+        let m = a.radius() + b.radius();
         if r > 0.0 {
             if r >= m {
                 return Ok(Vec::new());
@@ -192,16 +279,20 @@ pub fn contacts(
             }]);
         }
     }
+    // The true curves may be closer than the polylines by the chord errors.
+    let slack = a.chord_error() + b.chord_error();
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack)? else {
+        return Ok(Vec::new());
+    };
+    let m = f.margin;
+    let reach = m + slack;
     // Most pairs inside the bounding circles do not touch; the early-exit overlap
     // search is far cheaper than collecting closest partners.
-    if !find_near(
-        a.capsules(),
-        b.capsules(),
-        &f.rel,
-        reach,
-        true,
-        |_, _, _| true,
-    ) {
+    let search = |early: bool, visit: &mut dyn FnMut(u32, u32, f64) -> bool| match near {
+        None => find_near(a.capsules(), b.capsules(), &f.rel, reach, early, visit),
+        Some(list) => find_near_among(a.capsules(), b.capsules(), &f.rel, reach, list, visit),
+    };
+    if !search(true, &mut |_, _, _| true) {
         return Ok(Vec::new());
     }
     // Below this centre-line distance the closest-point direction is rounding noise.
@@ -216,22 +307,15 @@ pub fn contacts(
     let (na_seg, nb_seg) = (a.segments().len(), b.segments().len());
     let mut best_j = vec![(f64::INFINITY, u32::MAX); na_seg];
     let mut best_i = vec![(f64::INFINITY, u32::MAX); nb_seg];
-    find_near(
-        a.capsules(),
-        b.capsules(),
-        &f.rel,
-        reach,
-        false,
-        |i, j, d2| {
-            if d2 < best_j[i as usize].0 {
-                best_j[i as usize] = (d2, j);
-            }
-            if d2 < best_i[j as usize].0 {
-                best_i[j as usize] = (d2, i);
-            }
-            false
-        },
-    );
+    search(false, &mut |i, j, d2| {
+        if d2 < best_j[i as usize].0 {
+            best_j[i as usize] = (d2, j);
+        }
+        if d2 < best_i[j as usize].0 {
+            best_i[j as usize] = (d2, i);
+        }
+        false
+    });
     let mut closest: Vec<(u32, u32)> = best_j
         .iter()
         .enumerate()

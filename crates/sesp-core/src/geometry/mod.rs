@@ -15,7 +15,9 @@ pub mod superellipse;
 pub mod union;
 
 pub use capsules::CapsuleTree;
-pub use contact::{contacts, within, Contact};
+pub use contact::{
+    contact_reach, contacts, contacts_among, near_segments, within, Contact, NearPair,
+};
 pub use overlap::{distance, distance_many, overlaps, overlaps_many, overlaps_relative};
 pub use pose::{PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};

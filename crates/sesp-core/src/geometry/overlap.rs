@@ -9,7 +9,8 @@ use super::capsules::{find_near, min_distance, Rel};
 use super::pose::{relative, PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
-use parry2d_f64::math::{Isometry, Point};
+use parry2d_f64::math::{Isometry, Point, Translation};
+use parry2d_f64::na::UnitComplex;
 use parry2d_f64::query::details::closest_points_segment_segment_with_locations_nD;
 use rayon::prelude::*;
 
@@ -21,7 +22,7 @@ pub(crate) struct PairFrame {
 }
 
 /// Errors unless both poses are finite and the box (if any) holds the pair.
-fn check_pair(
+pub(crate) fn check_pair(
     a: &Shape,
     pa: &Pose,
     b: &Shape,
@@ -64,9 +65,15 @@ fn frame(
     if rel.x * rel.x + rel.y * rel.y >= reach * reach {
         return None;
     }
+    // one sin_cos for both maps (the bits Isometry::new would compute)
+    let map = Rel::new(&rel);
+    let (c, s) = map.cos_sin();
     Some(PairFrame {
-        iso: Isometry::new([rel.x, rel.y].into(), rel.angle),
-        rel: Rel::new(&rel),
+        iso: Isometry::from_parts(
+            Translation::new(rel.x, rel.y),
+            UnitComplex::from_cos_sin_unchecked(c, s),
+        ),
+        rel: map,
         margin: a.radius() + b.radius(),
     })
 }
