@@ -64,7 +64,10 @@ fn bench_md(c: &mut Criterion) {
             });
             // A relaxation step: the pair list (and each pair's segment pairs) built,
             // as between rebuilds (the relaxation's skin: 10 × 0.05 × thinnest thickness).
-            let thin = shapes.iter().map(|s| s.thickness()).fold(f64::INFINITY, f64::min);
+            let thin = shapes
+                .iter()
+                .map(|s| s.thickness())
+                .fold(f64::INFINITY, f64::min);
             let mut list = PairList::new(0.5 * thin);
             sys.network_listed(&mut list).unwrap();
             let id = BenchmarkId::new(format!("{label}_listed"), format!("n={n}"));

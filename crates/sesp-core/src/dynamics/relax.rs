@@ -334,9 +334,11 @@ pub fn relax_from(
         .map(|disk| spec.friction > 0.0 || !disk)
         .collect();
     let k = spec.stiffness;
-    // Pairs further apart than ten steps' worst move are left out until someone has
-    // moved five (the list is rebuilt then): same contacts, far fewer pair tests.
-    let mut list = PairList::new(10.0 * spec.max_move);
+    // Pairs (and segment pairs) further apart than five steps' worst move are left out
+    // until someone has moved two and a half (the list is rebuilt then): the same
+    // contacts, far fewer tests. Five, not ten: the segment pairs kept are then fewer,
+    // and rebuilding twice as often costs less than scanning them (docs/benchmarks.md).
+    let mut list = PairList::new(5.0 * spec.max_move);
     let thin = sys
         .shapes
         .iter()

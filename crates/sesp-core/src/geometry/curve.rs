@@ -309,7 +309,8 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
             }
             continue;
         }
-        let f0 = obj(&x);
+        // the objective at x from the jets already evaluated (the bits obj(&x) gives)
+        let f0 = 0.5 * dot(r, r);
         let mut step = 1.0;
         let mut next = x;
         let mut moved = false;
