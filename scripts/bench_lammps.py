@@ -37,8 +37,16 @@ def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int) ->
     # overdamped relaxation of semicircles costs ~65x FIRE (docs/accuracy.md): disks only
     for relaxer in ("fire", "overdamped") if len(shapes) > 1 else ("fire",):
         t = time.perf_counter()
+        # to the onset, LAMMPS's end state: nothing past it is simulated
         run = sesp.pack(
-            shapes, counts, seed=seed, rigidity=False, relaxer=relaxer, progress=False, **PROTOCOL
+            shapes,
+            counts,
+            seed=seed,
+            rigidity=False,
+            relaxer=relaxer,
+            progress=False,
+            until="onset",
+            **PROTOCOL,
         )
         row[f"sesp_{relaxer}_s"] = time.perf_counter() - t
         row[f"sesp_{relaxer}_onset"] = run.onset

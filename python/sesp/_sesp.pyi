@@ -136,6 +136,7 @@ def pack(
     checkpoint: Callable[[bytes, int, float], object] | None = None,
     matrix_tol: float | None = None,
     friction: float = 0.0,
+    until: str = "rcp",
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

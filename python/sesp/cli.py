@@ -244,6 +244,7 @@ def _pack(args: argparse.Namespace) -> int:
             rigidity=False if args.rigidity == "none" else args.rigidity,
             progress=not args.quiet,
             friction=args.friction,
+            until=args.until,
         )
     except Interrupted as stop:
         run = stop.partial
@@ -352,6 +353,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=0.0,
         help="Coulomb friction coefficient of the contacts (default 0: frictionless)",
+    )
+    k.add_argument(
+        "--until",
+        choices=["onset", "rlp", "rcp"],
+        default="rcp",
+        help="stop once this transition is located (default rcp: the whole protocol)",
     )
     k.add_argument("--out", default=None, help="Parquet file for the table + frames")
     k.add_argument("--quiet", action="store_true", help="no progress bar")

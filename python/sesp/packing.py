@@ -22,7 +22,9 @@ with F = k δ^{3/2}. Near two transitions the increment is bisected down to
   the thinnest thickness (default 0.05: a 5 % indentation is where Hertz contacts on a
   thin wall stop being a small-strain law).
 
-Each accepted increment is a row of ``PackingRun.table``.
+Each accepted increment is a row of ``PackingRun.table``. ``until="onset"`` (or
+``"rlp"``) stops the run once that transition is located: the rows so far are the full
+run's, and nothing past it is simulated.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ from .errors import Interrupted, ParameterError
 from .shape import Shape
 
 RELAXERS = ("fire", "overdamped")
+#: the transitions a run can stop after, in the order the compression meets them
+UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
 #: √18 ≈ 4.24 a spring at the Coulomb limit makes its contact's normal stiffness negative.
 MAX_FRICTION = 4.0
@@ -278,6 +282,7 @@ def pack(
     progress=None,
     checkpoint: str | Path | None = None,
     friction: float = 0.0,
+    until: str = "rcp",
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
     and beyond; see the module docs.
@@ -331,6 +336,10 @@ def pack(
             Coulomb limit (included in the pressure). Column ``sliding_fraction`` is the
             fraction of contacts within 1e-6 of the Coulomb limit, and
             :meth:`PackingRun.rigidity` plays those as one bar.
+        until: ``"rcp"`` (the whole protocol), ``"onset"`` or ``"rlp"``: stop once that
+            transition is located. Its rows are the full run's up to there, bit for bit;
+            the later transitions are NaN. A study of φ_J alone saves the compression to
+            RCP (``"rlp"`` needs ``rigidity``).
 
     Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
     ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
@@ -372,6 +381,13 @@ def pack(
             "(the rigidity matrix) or False"
         )
     matrix_tol = 1e-8 if rigidity == "matrix" else None
+    if until not in UNTIL:
+        raise ParameterError(f"until = {until!r} must be one of {UNTIL}")
+    if until == "rlp" and rigidity is False:
+        raise ParameterError(
+            "until = 'rlp' needs rigidity (RLP is the first spanning rigid cluster); "
+            "with rigidity = False use until = 'onset' or 'rcp'"
+        )
     friction = _convert.real("friction", friction)
     if not 0 <= friction <= MAX_FRICTION:
         raise ParameterError(
@@ -405,6 +421,7 @@ def pack(
         "rigidity": rigidity,
         "frame_every": frame_every,
         "friction": friction,
+        "until": until,
         "sesp_version": _sesp.__version__,
     }
     saved = _read_checkpoint(checkpoint, parameters, shapes) if checkpoint is not None else None
@@ -455,6 +472,7 @@ def pack(
             write,
             matrix_tol,
             friction,
+            until,
         )
     parameters = parameters | {"seconds": time.perf_counter() - t0}
     run = PackingRun(raw, shapes, start.species, start, parameters)

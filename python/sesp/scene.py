@@ -4,8 +4,9 @@ A :class:`Scene` names the particles (shapes and counts), the protocol (``"pairw
 ``"dispersion"`` or ``"packing"``), the physics (stiffness, relaxer, friction, rotation),
 the observables wanted and the accuracy knobs. :func:`run` composes only the stages
 those observables need: no pairwise table when only the excluded area is asked for, no
-pebble game unless RLP or rigidity is, no g(r) or SODA unless asked, no frames kept
-unless asked. Every :class:`SceneResult` records which stages ran and what each cost.
+pebble game unless RLP or rigidity is, no compression past the onset (or RLP) when
+nothing later is asked for (:meth:`Scene.until`), no g(r) or SODA unless asked, no
+frames kept unless asked. Every :class:`SceneResult` records which stages ran and what each cost.
 
 Scenes round-trip through TOML (:meth:`Scene.to_toml`, :meth:`Scene.from_toml`), and
 ``sesp run scene.toml`` runs one from the shell.
@@ -403,6 +404,21 @@ class Scene:
             out.append("friction")
         return out
 
+    def until(self) -> str:
+        """Where the compression stops (``sesp.pack``'s ``until``): at the onset when
+        the onset is all that is asked for, at RLP when nothing beyond RLP and the
+        rigidity there is, else at RCP (every other observable reads the RCP state or
+        the rows up to it); the values of transitions not located are NaN. Empty for
+        other protocols."""
+        if self.protocol != "packing":
+            return ""
+        obs = set(self.observables)
+        if obs <= {"onset"}:
+            return "onset"
+        if obs <= {"onset", "rlp", "rigidity"}:
+            return "rlp"
+        return "rcp"
+
     def wants_pebble_game(self) -> bool:
         """The pebble game runs only where RLP is located or rigidity is asked for."""
         return self.protocol == "packing" and bool({"rlp", "rigidity"} & set(self.observables))
@@ -481,6 +497,7 @@ class SceneResult:
         return {
             "scene": self.scene.to_dict(),
             "effects": self.scene.effects(),
+            "until": self.scene.until(),
             "stages": [{"stage": s, "replica": r, "seconds": t} for s, r, t in self.stages],
             "versions": {
                 "sesp": _sesp.__version__,
@@ -510,6 +527,8 @@ class SceneResult:
         ]
         if self.scene.effects():
             lines.append("  effects: " + ", ".join(self.scene.effects()))
+        if self.scene.until() not in ("", "rcp"):
+            lines.append(f"  compressed until: {self.scene.until()}")
         t = self.tables.get("values")
         if t is not None:
             for row in t.iter_rows(named=True):
@@ -673,6 +692,7 @@ def _replica(scene: Scene, k: int, res: SceneResult, progress, checkpoint=None) 
                 progress=progress,
                 checkpoint=checkpoint,
                 friction=scene.friction,
+                until=scene.until(),
             )
         res.runs.append(run_)
         values.update(

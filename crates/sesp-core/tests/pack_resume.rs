@@ -1,7 +1,7 @@
 //! A compression stopped after any increment, written to bytes, read back and resumed
 //! gives the uninterrupted run (wall times aside): the checkpoint holds all its state.
 
-use sesp_core::dynamics::{pack, resume, PackSpec, Packing, RelaxSpec, Relaxer};
+use sesp_core::dynamics::{pack, resume, PackSpec, Packing, RelaxSpec, Relaxer, Until};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
 use sesp_core::sampling::{rsa, RsaSpec};
@@ -29,6 +29,7 @@ fn spec() -> PackSpec {
         rigidity: true,
         matrix_tol: None,
         frame_every: 0.1,
+        until: Until::Rcp,
     }
 }
 
@@ -151,4 +152,54 @@ fn damaged_or_foreign_checkpoints_are_refused() {
         &mut |_| true,
     );
     assert!(e.unwrap_err().to_string().contains("species"));
+}
+
+#[test]
+fn a_run_until_a_transition_is_the_full_run_cut_there() {
+    let (shapes, species, poses, pbox) = start();
+    let full = timeless(
+        pack(
+            &shapes,
+            &species,
+            poses.clone(),
+            pbox,
+            &spec(),
+            &mut Unwatched,
+        )
+        .unwrap(),
+    );
+    let onset = full.onset.clone().expect("24 disks jam");
+    let rlp = full
+        .rlp
+        .clone()
+        .expect("frictionless disks span at the onset");
+    for (until, at) in [(Until::Onset, onset.phi), (Until::Rlp, rlp.phi)] {
+        let cut = timeless(
+            pack(
+                &shapes,
+                &species,
+                poses.clone(),
+                pbox,
+                &PackSpec { until, ..spec() },
+                &mut Unwatched,
+            )
+            .unwrap(),
+        );
+        // the rows up to the transition, bit for bit, and nothing after it
+        let k = full.rows.iter().position(|r| r.phi == at).unwrap();
+        assert_eq!(cut.rows, full.rows[..=k], "{until:?}");
+        assert_eq!(cut.last.phi, at);
+        assert!(
+            cut.rcp.is_none() && cut.rows.len() < full.rows.len(),
+            "{until:?}"
+        );
+    }
+    // RLP needs the rigidity analysis
+    let spec = PackSpec {
+        until: Until::Rlp,
+        rigidity: false,
+        ..spec()
+    };
+    let e = pack(&shapes, &species, poses, pbox, &spec, &mut Unwatched).unwrap_err();
+    assert!(e.to_string().contains("until"), "{e}");
 }

@@ -845,7 +845,7 @@ fn frame_dict<'py>(
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0, until="rcp"))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -874,8 +874,22 @@ fn pack<'py>(
     checkpoint: Option<Py<PyAny>>,
     matrix_tol: Option<f64>,
     friction: f64,
+    until: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer};
+    use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer, Until};
+    let until = match until {
+        "onset" => Until::Onset,
+        "rlp" => Until::Rlp,
+        "rcp" => Until::Rcp,
+        other => {
+            return Err(param(
+                py,
+                "until",
+                format!("{other:?}"),
+                "one of \"onset\", \"rlp\", \"rcp\"",
+            ))
+        }
+    };
     let relaxer = match relaxer {
         "overdamped" => Relaxer::Overdamped,
         "fire" => Relaxer::Fire,
@@ -913,6 +927,7 @@ fn pack<'py>(
         rigidity,
         matrix_tol,
         frame_every,
+        until,
     };
     let partial = match resume_from {
         Some(b) => Some(sesp_core::dynamics::Packing::from_bytes(b).map_err(|e| to_py(py, e))?),

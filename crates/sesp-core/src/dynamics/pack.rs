@@ -29,6 +29,19 @@ use crate::sampling::streams::Monitor;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+/// The transition after which a compression run stops: the later ones (and the
+/// compression past the first) cost time a study of the earlier one does not need.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Until {
+    /// The jamming onset (pressure), located to `precision`.
+    Onset,
+    /// Random loose packing (first spanning rigid cluster); needs `rigidity`.
+    Rlp,
+    /// Random close packing: the whole protocol (the default).
+    #[default]
+    Rcp,
+}
+
 /// Settings of a compression run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PackSpec {
@@ -60,6 +73,9 @@ pub struct PackSpec {
     /// Keep a frame of the first accepted state at or past every multiple of this
     /// packing fraction (0: none beyond start, transitions and last).
     pub frame_every: f64,
+    /// Stop once this transition is located (RCP, φ_max and the box's size stop the
+    /// run in any case). The rows up to there are the same bits as a full run's.
+    pub until: Until,
 }
 
 /// One increment's observables.
@@ -304,6 +320,13 @@ struct Prepared {
 }
 
 fn prepare(shapes: &[Shape], species: &[u32], bodies: usize, spec: &PackSpec) -> Result<Prepared> {
+    if spec.until == Until::Rlp && !spec.rigidity {
+        return Err(SespError::invalid(
+            "until",
+            "\"rlp\" without rigidity",
+            "\"onset\" or \"rcp\" when rigidity is off (RLP is found by the rigidity analysis)",
+        ));
+    }
     if let Some(tol) = spec.matrix_tol {
         if !(tol > 0.0 && tol < 1.0) {
             return Err(SespError::invalid("matrix_tol", tol, "0 < matrix_tol < 1"));
@@ -427,9 +450,15 @@ pub fn start(
     })
 }
 
-/// Whether a run has nothing left to do: RCP found, the box too small, or φ_max reached.
+/// Whether a run has nothing left to do: RCP (or the transition of [`PackSpec::until`])
+/// found, the box too small, or φ_max reached.
 pub fn finished(p: &Packing, spec: &PackSpec) -> bool {
-    p.rcp.is_some() || p.box_limited || p.last.phi >= spec.phi_max
+    let wanted = match spec.until {
+        Until::Onset => p.onset.is_some(),
+        Until::Rlp => p.rlp.is_some(),
+        Until::Rcp => false,
+    };
+    wanted || p.rcp.is_some() || p.box_limited || p.last.phi >= spec.phi_max
 }
 
 /// Continues a compression from `partial` (a [`start`], or a run the monitor stopped, or
