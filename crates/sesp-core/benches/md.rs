@@ -2,7 +2,8 @@
 //! disks (1:1.4) and of semicircles (n = 2, ψ = π, t = 0.2) affinely compressed from a
 //! random dispersion to φ = 0.8 (disks) / 0.35 (semicircles), N ∈ {100, 500, 2000, 10⁴}.
 //! Semicircles are sampled at the packing's default search tolerance (1e-3), as `pack`
-//! runs them; their contacts are placed on the exact curve.
+//! runs them; their contacts are placed on the exact curve. `*_listed`: the same
+//! evaluation through the relaxation's pair list, built (a step between rebuilds).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sesp_core::dynamics::{hertz, PairList, System};
@@ -63,12 +64,12 @@ fn bench_md(c: &mut Criterion) {
                 b.iter(|| hertz(&sys.network().unwrap(), &sys.poses, 1.0))
             });
             // A relaxation step: the pair list (and each pair's segment pairs) built,
-            // as between rebuilds (the relaxation's skin: 10 × 0.05 × thinnest thickness).
+            // as between rebuilds (the relaxation's skin: 5 × 0.05 × thinnest thickness).
             let thin = shapes
                 .iter()
                 .map(|s| s.thickness())
                 .fold(f64::INFINITY, f64::min);
-            let mut list = PairList::new(0.5 * thin);
+            let mut list = PairList::new(0.25 * thin);
             sys.network_listed(&mut list).unwrap();
             let id = BenchmarkId::new(format!("{label}_listed"), format!("n={n}"));
             g.bench_with_input(id, &sys, |b, sys| {
