@@ -74,14 +74,14 @@ impl System<'_> {
             }
         };
         let list = &*list;
-        let idx: Vec<usize> = (0..list.pairs.len()).collect();
-        let chunks: Vec<Result<Vec<PairContact>>> = idx
+        let chunks: Vec<Result<Vec<PairContact>>> = list
+            .pairs
             .par_chunks(CHUNK * 4)
-            .map(|chunk| {
+            .enumerate()
+            .map(|(c, chunk)| {
                 let mut out = Vec::new();
                 let mut near = Vec::new();
-                for &k in chunk {
-                    let (i, j) = list.pairs[k];
+                for (k, &(i, j)) in (c * CHUNK * 4..).zip(chunk) {
                     // A segment pair that was further than reach + the two bodies'
                     // moves cannot be within reach now; most listed pairs are all such.
                     let far = list.reach[k] + moved[i as usize] + moved[j as usize] + SURE;
@@ -91,7 +91,7 @@ impl System<'_> {
                     near.clear();
                     let segs = &list.segments[list.first[k] as usize..list.first[k + 1] as usize];
                     near.extend(segs.iter().filter(|s| s.distance < far).map(|s| (s.i, s.j)));
-                    self.pair_contacts_among(i as usize, j, &near, &mut out)?;
+                    self.pair_contacts(i as usize, j, Some(&near), &mut out)?;
                 }
                 Ok(out)
             })
@@ -159,38 +159,24 @@ impl System<'_> {
         joined(chunks)
     }
 
-    /// Appends the contact points of bodies i < j to `out`.
-    fn pair_contacts(&self, i: usize, j: u32, out: &mut Vec<PairContact>) -> Result<()> {
-        let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
-        let a = &self.shapes[self.species[i] as usize];
-        let b = &self.shapes[self.species[j as usize] as usize];
-        let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
-        for c in contacts(a, pi, b, pj, Some(&self.pbox))? {
-            out.push(PairContact {
-                i: i as u32,
-                j,
-                point: c.point,
-                normal: c.normal,
-                depth: c.depth,
-                branch,
-            });
-        }
-        Ok(())
-    }
-
-    /// [`System::pair_contacts`] searching only the segment pairs `near`.
-    fn pair_contacts_among(
+    /// Appends the contact points of bodies i < j to `out`, searched through the capsule
+    /// hierarchies (`near` None) or among the segment pairs `near` alone.
+    fn pair_contacts(
         &self,
         i: usize,
         j: u32,
-        near: &[(u32, u32)],
+        near: Option<&[(u32, u32)]>,
         out: &mut Vec<PairContact>,
     ) -> Result<()> {
         let (pi, pj) = (&self.poses[i], &self.poses[j as usize]);
         let a = &self.shapes[self.species[i] as usize];
         let b = &self.shapes[self.species[j as usize] as usize];
         let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
-        for c in contacts_among(a, pi, b, pj, Some(&self.pbox), near)? {
+        let found = match near {
+            None => contacts(a, pi, b, pj, Some(&self.pbox))?,
+            Some(near) => contacts_among(a, pi, b, pj, Some(&self.pbox), near)?,
+        };
+        for c in found {
             out.push(PairContact {
                 i: i as u32,
                 j,
@@ -211,7 +197,7 @@ impl System<'_> {
                 .iter()
                 .map(|s| s.bounding_radius())
                 .fold(0.0, f64::max);
-        self.sweep(reach, |i, j, out| self.pair_contacts(i, j, out))
+        self.sweep(reach, |i, j, out| self.pair_contacts(i, j, None, out))
     }
 }
 

@@ -239,6 +239,22 @@ fn children(ta: &CapsuleTree, k: u32) -> [u32; 2] {
     [k + 1, ta.nodes[k as usize].right]
 }
 
+/// The squared distance of the chords of nodes `na` and `nb` (b's mapped by `rel`) when
+/// their capsules may come within `margin` of each other (first the cheap test of the
+/// disks around them, then the chords against `margin` + both radii), else None.
+#[inline]
+fn near_chords(na: &Node, nb: &Node, rel: &Rel, margin: f64) -> Option<f64> {
+    let bm = rel.apply(nb.mid);
+    let reach = margin + na.reach + nb.reach;
+    let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
+    if dx * dx + dy * dy >= reach * reach {
+        return None;
+    }
+    let d2 = segment_segment_d2(na.p, na.q, rel.apply(nb.p), rel.apply(nb.q));
+    let lim = margin + na.r + nb.r;
+    (d2 < lim * lim).then_some(d2)
+}
+
 /// Calls `visit(i, j, d2)` for every segment i of a and j of b (b mapped by `rel`)
 /// whose squared centre-line distance `d2` is below `margin²`, until `visit` returns
 /// true; returns whether it did.
@@ -254,17 +270,9 @@ pub(crate) fn find_near(
     while let Some((ia, ib)) = stack.pop() {
         let na = &ta.nodes[ia as usize];
         let nb = &tb.nodes[ib as usize];
-        let bm = rel.apply(nb.mid);
-        let reach = margin + na.reach + nb.reach;
-        let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
-        if dx * dx + dy * dy >= reach * reach {
+        let Some(d2) = near_chords(na, nb, rel, margin) else {
             continue;
-        }
-        let d2 = segment_segment_d2(na.p, na.q, rel.apply(nb.p), rel.apply(nb.q));
-        let lim = margin + na.r + nb.r;
-        if d2 >= lim * lim {
-            continue;
-        }
+        };
         if early && margin > na.r + nb.r {
             // Every chord point lies within r of its run (see the module docs), so
             // the runs are closer than chord distance + ra + rb: certainly near.
@@ -312,19 +320,13 @@ pub(crate) fn find_near_among(
     pairs: &[(u32, u32)],
     mut visit: impl FnMut(u32, u32, f64) -> bool,
 ) -> bool {
-    let lim2 = margin * margin;
     for &(i, j) in pairs {
         let na = &ta.nodes[ta.leaf[i as usize] as usize];
         let nb = &tb.nodes[tb.leaf[j as usize] as usize];
-        let bm = rel.apply(nb.mid);
-        let reach = margin + na.reach + nb.reach;
-        let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
-        if dx * dx + dy * dy >= reach * reach {
-            continue;
-        }
-        let d2 = segment_segment_d2(na.p, na.q, rel.apply(nb.p), rel.apply(nb.q));
-        if d2 < lim2 && visit(i, j, d2) {
-            return true;
+        if let Some(d2) = near_chords(na, nb, rel, margin) {
+            if visit(i, j, d2) {
+                return true;
+            }
         }
     }
     false

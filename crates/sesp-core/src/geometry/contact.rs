@@ -124,8 +124,8 @@ fn on_curves(
 
 /// Whether the two thick shapes come within `gap` of each other (overlapping pairs
 /// included), allowing for the chord errors as [`contacts`] does: a pair for which this
-/// is false has no contacts until the bodies' points have moved by `gap` in all. The
-/// dynamics keeps its pair list by it.
+/// is false has no contacts until the bodies' points have moved by `gap` in all
+/// ([`near_segments`] found none; the dynamics keeps its pair list by those).
 pub fn within(
     a: &Shape,
     pa: &Pose,
@@ -134,23 +134,7 @@ pub fn within(
     pbox: Option<&PeriodicBox>,
     gap: f64,
 ) -> Result<bool> {
-    let slack = a.chord_error() + b.chord_error();
-    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack + gap)? else {
-        return Ok(false);
-    };
-    let disk = |s: &Shape| s.vertices() == [[0.0, 0.0]];
-    if disk(a) && disk(b) {
-        let (x, y) = (f.iso.translation.x, f.iso.translation.y);
-        return Ok(x.hypot(y) < f.margin + gap);
-    }
-    Ok(find_near(
-        a.capsules(),
-        b.capsules(),
-        &f.rel,
-        f.margin + slack + gap,
-        true,
-        |_, _, _| true,
-    ))
+    Ok(near_segments(a, pa, b, pb, pbox, gap)?.is_some())
 }
 
 /// A segment pair of two placed shapes and its centre-line distance at that placement.
