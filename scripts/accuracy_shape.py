@@ -96,6 +96,11 @@ def main() -> None:
         "error. Below 1e-5 it stops falling; that floor is probably the reference's own "
         "resolution (polygonal caps, quad_segs = 64), not sesp's.",
         "",
+        "The overlap test costs about the same at every tolerance: a finer polyline only "
+        "deepens the hierarchy by a level or two, and near contact a query is decided "
+        "by its capsules and fat arcs at the top levels (docs/benchmarks.md). A finer "
+        "tolerance costs build time and memory, which grow with the number of vertices.",
+        "",
         "![area error vs overlap cost](accuracy_shape.png)",
         "",
     ]

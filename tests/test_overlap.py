@@ -131,6 +131,13 @@ def test_bad_poses_are_errors():
         sesp.overlaps(a, np.zeros((3, 3)), a, np.zeros((4, 3)))
     with pytest.raises(sesp.ParameterError, match="pose_a"):
         sesp.overlaps(a, "here", a, (0, 0, 0))
+    # one bad row deep in a long array (one pose of a against all of them), either side
+    many = np.zeros((5000, 3))
+    many[3217, 2] = np.inf
+    with pytest.raises(sesp.ParameterError, match=r"poses_b.*inf"):
+        sesp.overlaps(a, (0, 0, 0), a, many)
+    with pytest.raises(sesp.ParameterError, match=r"poses_a.*inf"):
+        sesp.distance(a, many, a, (0, 0, 0))
 
 
 def test_disks_overlap_exactly_below_contact():

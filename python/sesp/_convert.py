@@ -89,12 +89,13 @@ def box(value: object) -> tuple[float, float] | None:
 
 
 def pose_pair(pose_a: object, pose_b: object) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Two pose arrays broadcast to the same length; True when both were single poses."""
+    """Two pose arrays of the same length, or one pose of a against many of b (the
+    native side uses that row for all, without a copy); True when both were single."""
     a, one_a = poses("pose_a", pose_a)
     b, one_b = poses("pose_b", pose_b)
     if len(a) != len(b):
         if len(a) == 1:
-            a = np.repeat(a, len(b), axis=0)
+            pass
         elif len(b) == 1:
             b = np.repeat(b, len(a), axis=0)
         else:

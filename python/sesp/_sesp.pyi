@@ -53,14 +53,18 @@ def overlaps_many(
     b: NativeShape,
     poses_b: npt.NDArray[np.float64],
     box: tuple[float, float] | None = None,
-) -> npt.NDArray[np.bool_]: ...
+) -> npt.NDArray[np.bool_]:
+    """Matching rows, or one row of ``poses_a`` against every row of ``poses_b``."""
+
 def distance_many(
     a: NativeShape,
     poses_a: npt.NDArray[np.float64],
     b: NativeShape,
     poses_b: npt.NDArray[np.float64],
     box: tuple[float, float] | None = None,
-) -> npt.NDArray[np.float64]: ...
+) -> npt.NDArray[np.float64]:
+    """Matching rows, or one row of ``poses_a`` against every row of ``poses_b``."""
+
 def contacts(
     a: NativeShape,
     pose_a: tuple[float, float, float],

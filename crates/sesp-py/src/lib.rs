@@ -91,6 +91,13 @@ fn poses(
             "an (N, 3) array of (x, y, angle)",
         ));
     }
+    // A C-ordered array (what the Python side passes) is read as one flat slice.
+    if let Ok(flat) = arr.as_slice() {
+        return Ok(flat
+            .chunks_exact(3)
+            .map(|r| Pose::new(r[0], r[1], r[2]))
+            .collect());
+    }
     let v = arr.as_array();
     Ok(v.rows()
         .into_iter()
@@ -296,7 +303,8 @@ fn pair_query<'py, T: numpy::Element + Send>(
     Ok(Array1::from_vec(out).into_pyarray(py))
 }
 
-/// Overlap verdicts for matching rows of two (N, 3) pose arrays; rayon, GIL released.
+/// Overlap verdicts for matching rows of two (N, 3) pose arrays (or one row of `poses_a`
+/// against all of `poses_b`); rayon, GIL released.
 #[pyfunction]
 #[pyo3(signature = (a, poses_a, b, poses_b, r#box=None))]
 fn overlaps_many<'py>(
@@ -310,7 +318,8 @@ fn overlaps_many<'py>(
     pair_query(py, a, &poses_a, b, &poses_b, r#box, geometry::overlaps_many)
 }
 
-/// Signed surface distances for matching rows of two (N, 3) pose arrays.
+/// Signed surface distances for matching rows of two (N, 3) pose arrays (or one row of
+/// `poses_a` against all of `poses_b`).
 #[pyfunction]
 #[pyo3(signature = (a, poses_a, b, poses_b, r#box=None))]
 fn distance_many<'py>(

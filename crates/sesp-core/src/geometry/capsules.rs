@@ -11,6 +11,14 @@
 //! child node `right`. A node's capsule is the chord from the run's first vertex to its
 //! last, with the largest distance of any vertex of the run from that chord as radius; the
 //! capsule is convex and holds every vertex, so it holds the whole run.
+//!
+//! A node of two or more segments also carries a *fat arc* when one fits the run more
+//! tightly than its capsule: the circle through the run's ends and middle vertex, and a
+//! band `e` such that every run point lies within `e` of the circle, and every point of
+//! the arc (the circle's part the run sweeps, seen from its centre) lies within `e` of
+//! the run. A capsule's radius shrinks like ℓ²κ/8; the band of a circle only with the
+//! change of curvature along the run, so a circular centre line (n = 2) is decided at
+//! the root and other curves one or two levels higher than by capsules alone.
 
 use super::pose::Pose;
 use std::mem::MaybeUninit;
@@ -30,6 +38,14 @@ struct Node {
     /// for a cheap first rejection.
     mid: [f64; 2],
     reach: f64,
+    /// The fat arc (see the module docs): centre, radius, band (infinite when the node
+    /// has no arc), the unit direction of the arc's middle from the centre and the
+    /// cosine of half its sweep (below −1 for a full circle).
+    c: [f64; 2],
+    rad: f64,
+    band: f64,
+    w: [f64; 2],
+    cos_half: f64,
     first: u32,
     len: u32,
     right: u32,
@@ -73,6 +89,12 @@ impl Rel {
     #[inline]
     pub(crate) fn cos_sin(&self) -> (f64, f64) {
         (self.c, self.s)
+    }
+
+    /// The rotation alone (for directions).
+    #[inline]
+    pub(crate) fn rotate(&self, p: [f64; 2]) -> [f64; 2] {
+        [self.c * p[0] - self.s * p[1], self.s * p[0] + self.c * p[1]]
     }
 
     #[inline]
@@ -133,12 +155,29 @@ fn build(segs: &[[[f64; 2]; 2]], lo: usize, hi: usize, nodes: &mut Vec<Node>) ->
     };
     let mid = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
     let half = 0.5 * (q[0] - p[0]).hypot(q[1] - p[1]);
+    let arc = if hi - lo > 1 {
+        fit_arc(&segs[lo..hi]).filter(|a| a.band < r)
+    } else {
+        None
+    };
+    let arc = arc.unwrap_or(Arc {
+        c: [0.0; 2],
+        rad: 0.0,
+        band: f64::INFINITY,
+        w: [1.0, 0.0],
+        cos_half: 2.0,
+    });
     nodes.push(Node {
         p,
         q,
         r,
         mid,
         reach: half + r + 1e-12 * (1.0 + scale),
+        c: arc.c,
+        rad: arc.rad,
+        band: arc.band,
+        w: arc.w,
+        cos_half: arc.cos_half,
         first: lo as u32,
         len: (hi - lo) as u32,
         right: 0,
@@ -150,6 +189,229 @@ fn build(segs: &[[[f64; 2]; 2]], lo: usize, hi: usize, nodes: &mut Vec<Node>) ->
         nodes[k].right = right;
     }
     k as u32
+}
+
+/// A fat arc of a run (see the module docs).
+struct Arc {
+    c: [f64; 2],
+    rad: f64,
+    band: f64,
+    w: [f64; 2],
+    cos_half: f64,
+}
+
+/// Largest circle radius an arc may have: flatter runs are left to their capsules,
+/// which are then thin anyway, and the arc tests' rounding grows with the radius.
+const MAX_ARC_RADIUS: f64 = 1e3;
+
+/// A pair of nodes is tested by its arcs instead of its capsules when the bands sum to
+/// less than this fraction of the capsule radii: an arc test costs about twice a
+/// capsule test, so a merely tighter arc does not pay (measured in docs/benchmarks.md).
+const ARC_GATE: f64 = 0.25;
+
+/// How far inside the margin (or beyond it) an arc test must find a pair before it
+/// decides without the segments: far above the rounding of the arc tests, and far below
+/// any tolerance, so the arcs change no verdict and no visited segment pair.
+const ARC_GAP: f64 = 1e-7;
+
+/// The circle through the run's ends and middle vertex (a third and two thirds of the
+/// way round for a closed run), with the band that bounds the run against it both ways,
+/// or None for a run too straight for a circle or one that does not sweep its circle
+/// monotonically enough to bound the arc by the run.
+fn fit_arc(run: &[[[f64; 2]; 2]]) -> Option<Arc> {
+    let v: Vec<[f64; 2]> = std::iter::once(run[0][0])
+        .chain(run.iter().map(|s| s[1]))
+        .collect();
+    let k = v.len() - 1;
+    let closed = v[0] == v[k];
+    let (a, b, c) = if closed {
+        (v[0], v[k / 3], v[2 * k / 3])
+    } else {
+        (v[0], v[k / 2], v[k])
+    };
+    let centre = circumcentre(a, b, c)?;
+    let rad = (b[0] - centre[0]).hypot(b[1] - centre[1]);
+    if !(rad.is_finite() && rad < MAX_ARC_RADIUS) {
+        return None;
+    }
+    let rel = |x: [f64; 2]| [x[0] - centre[0], x[1] - centre[1]];
+    // Band: vertices outside the circle, and segment interiors dipping inside it.
+    let mut band: f64 = 0.0;
+    let mut sweep: f64 = 0.0;
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for s in run {
+        let (u, t) = (rel(s[0]), rel(s[1]));
+        if u == [0.0, 0.0] || t == [0.0, 0.0] {
+            return None;
+        }
+        band = band.max((u[0].hypot(u[1]) - rad).abs());
+        band = band.max((t[0].hypot(t[1]) - rad).abs());
+        band = band.max(rad - point_segment_d2(centre, s[0], s[1]).sqrt());
+        // A segment seen from the centre sweeps less than π unless it passes through it.
+        sweep += (u[0] * t[1] - u[1] * t[0]).atan2(u[0] * t[0] + u[1] * t[1]);
+        (lo, hi) = (lo.min(sweep), hi.max(sweep));
+    }
+    // A run that turns back past its ends (a cusp) has points beyond the arc's sweep,
+    // whose nearest arc point is not radial: no arc.
+    let ends = (sweep.min(0.0) - 1e-12, sweep.max(0.0) + 1e-12);
+    if lo < ends.0 || hi > ends.1 {
+        return None;
+    }
+    let scale = centre[0].abs() + centre[1].abs() + rad + 1.0;
+    let band = band + 1e-12 * scale;
+    // The run's polar angle about the centre goes continuously from its first vertex's to
+    // that plus `sweep` without leaving that range, so it crosses every ray in between and
+    // every run point lies radially off an arc point: the arc is that range.
+    if sweep.abs() < 1e-6 {
+        return None;
+    }
+    let (start, full) = (rel(v[0]), sweep.abs() >= std::f64::consts::TAU - 1e-9);
+    let a0 = start[1].atan2(start[0]) + 0.5 * sweep;
+    Some(Arc {
+        c: centre,
+        rad,
+        band,
+        w: [a0.cos(), a0.sin()],
+        cos_half: if full { -2.0 } else { (0.5 * sweep).cos() },
+    })
+}
+
+/// Centre of the circle through three points, None when they are (nearly) collinear.
+fn circumcentre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
+    let (bx, by) = (b[0] - a[0], b[1] - a[1]);
+    let (cx, cy) = (c[0] - a[0], c[1] - a[1]);
+    let d = 2.0 * (bx * cy - by * cx);
+    let (b2, c2) = (bx * bx + by * by, cx * cx + cy * cy);
+    if d.abs() <= 1e-12 * (b2 + c2) {
+        return None;
+    }
+    Some([
+        a[0] + (cy * b2 - by * c2) / d,
+        a[1] + (bx * c2 - cx * b2) / d,
+    ])
+}
+
+/// One node's fat arc placed in a's frame, with its run's end points.
+struct PlacedArc {
+    c: [f64; 2],
+    rad: f64,
+    w: [f64; 2],
+    cos_half: f64,
+    p: [f64; 2],
+    q: [f64; 2],
+}
+
+impl PlacedArc {
+    /// Whether the direction `v` (any length `l` > 0) lies in the sweep, up to `slack`
+    /// in the cosine: no divisions, this runs at every arc test.
+    #[inline]
+    fn holds(&self, v: [f64; 2], l: f64, slack: f64) -> bool {
+        v[0] * self.w[0] + v[1] * self.w[1] >= (self.cos_half + slack) * l
+    }
+
+    /// Distance from `x` to the arc: radial when `x`'s direction from the centre lies in
+    /// the sweep, else to the nearer end (distance to a circle point only grows with the
+    /// angle away from the radial one).
+    #[inline]
+    fn distance_to(&self, x: [f64; 2]) -> f64 {
+        let v = [x[0] - self.c[0], x[1] - self.c[1]];
+        let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
+        if l > 0.0 && self.holds(v, l, 0.0) {
+            return (l - self.rad).abs();
+        }
+        let d2 = |e: [f64; 2]| (x[0] - e[0]) * (x[0] - e[0]) + (x[1] - e[1]) * (x[1] - e[1]);
+        d2(self.p).min(d2(self.q)).sqrt()
+    }
+}
+
+/// Lower and upper bounds on the distance between two arcs, within rounding of the
+/// exact distance; `d` and `dv` are the distance and vector from a's centre to b's.
+/// A closest pair is a crossing, two points on the line of centres, or has an end point
+/// in it; every such candidate is tried.
+fn arc_bounds(a: &PlacedArc, b: &PlacedArc, dv: [f64; 2], d: f64) -> (f64, f64) {
+    let ends = a
+        .distance_to(b.p)
+        .min(a.distance_to(b.q))
+        .min(b.distance_to(a.p))
+        .min(b.distance_to(a.q));
+    let (ra, rb) = (a.rad, b.rad);
+    if d <= 1e-9 * (ra + rb) {
+        // (Nearly) concentric: any two points are at least |ra − rb| apart.
+        return (ends.min((ra - rb).abs()), ends);
+    }
+    let nv = [-dv[0], -dv[1]];
+    let mut best = ends;
+    for (sa, da) in [(1.0, dv), (-1.0, nv)] {
+        if !a.holds(da, d, 0.0) {
+            continue;
+        }
+        for (sb, db) in [(1.0, dv), (-1.0, nv)] {
+            if b.holds(db, d, 0.0) {
+                best = best.min((d + sb * rb - sa * ra).abs());
+            }
+        }
+    }
+    let (mut lo, mut hi) = (best, best);
+    if d < ra + rb && d > (ra - rb).abs() {
+        // Crossing circles: the crossing points lose accuracy near tangency, so they
+        // count for the lower bound when near both sweeps, for the upper when well in.
+        let x = 0.5 * (d * d + ra * ra - rb * rb) / d;
+        let h = (ra * ra - x * x).max(0.0).sqrt();
+        let (ux, uy) = (dv[0] / d, dv[1] / d);
+        for h in [h, -h] {
+            let ya = [x * ux - h * uy, x * uy + h * ux];
+            let yb = [ya[0] - dv[0], ya[1] - dv[1]];
+            if a.holds(ya, ra, -1e-6) && b.holds(yb, rb, -1e-6) {
+                lo = 0.0;
+                if a.holds(ya, ra, 1e-6) && b.holds(yb, rb, 1e-6) {
+                    hi = 0.0;
+                }
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// What two nodes' fat arcs tell (b's mapped by `rel`): `Some(false)` when the runs are
+/// certainly farther apart than `margin`, `Some(true)` (asked only when `accept`) when
+/// they certainly come closer, None when the arcs cannot tell.
+#[inline]
+fn arc_verdict(na: &Node, nb: &Node, rel: &Rel, margin: f64, accept: bool) -> Option<bool> {
+    let bands = na.band + nb.band;
+    let cb = rel.apply(nb.c);
+    let (dx, dy) = (cb[0] - na.c[0], cb[1] - na.c[1]);
+    let d = (dx * dx + dy * dy).sqrt();
+    // The circles' distance as curves bounds the arcs' from below, and is cheap.
+    let cd = (d - na.rad - nb.rad)
+        .max((na.rad - nb.rad).abs() - d)
+        .max(0.0);
+    if cd - bands >= margin + ARC_GAP {
+        return Some(false);
+    }
+    let a = PlacedArc {
+        c: na.c,
+        rad: na.rad,
+        w: na.w,
+        cos_half: na.cos_half,
+        p: na.p,
+        q: na.q,
+    };
+    let b = PlacedArc {
+        c: cb,
+        rad: nb.rad,
+        w: rel.rotate(nb.w),
+        cos_half: nb.cos_half,
+        p: rel.apply(nb.p),
+        q: rel.apply(nb.q),
+    };
+    let (lo, hi) = arc_bounds(&a, &b, [dx, dy], d);
+    if lo - bands >= margin + ARC_GAP {
+        Some(false)
+    } else if accept && hi + bands < margin - ARC_GAP {
+        Some(true)
+    } else {
+        None
+    }
 }
 
 /// Squared distance from point `v` to segment `p`–`q`.
@@ -239,15 +501,21 @@ fn children(ta: &CapsuleTree, k: u32) -> [u32; 2] {
     [k + 1, ta.nodes[k as usize].right]
 }
 
+/// Whether the disks around nodes `na` and `nb` (b's mapped by `rel`) are `margin` apart.
+#[inline]
+fn discs_apart(na: &Node, nb: &Node, rel: &Rel, margin: f64) -> bool {
+    let bm = rel.apply(nb.mid);
+    let reach = margin + na.reach + nb.reach;
+    let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
+    dx * dx + dy * dy >= reach * reach
+}
+
 /// The squared distance of the chords of nodes `na` and `nb` (b's mapped by `rel`) when
 /// their capsules may come within `margin` of each other (first the cheap test of the
 /// disks around them, then the chords against `margin` + both radii), else None.
 #[inline]
 fn near_chords(na: &Node, nb: &Node, rel: &Rel, margin: f64) -> Option<f64> {
-    let bm = rel.apply(nb.mid);
-    let reach = margin + na.reach + nb.reach;
-    let (dx, dy) = (bm[0] - na.mid[0], bm[1] - na.mid[1]);
-    if dx * dx + dy * dy >= reach * reach {
+    if discs_apart(na, nb, rel, margin) {
         return None;
     }
     let d2 = segment_segment_d2(na.p, na.q, rel.apply(nb.p), rel.apply(nb.q));
@@ -270,6 +538,19 @@ pub(crate) fn find_near(
     while let Some((ia, ib)) = stack.pop() {
         let na = &ta.nodes[ia as usize];
         let nb = &tb.nodes[ib as usize];
+        if na.band + nb.band < ARC_GATE * (na.r + nb.r) {
+            // Both have arcs much tighter than their capsules: the arcs decide, or open.
+            if discs_apart(na, nb, rel, margin) {
+                continue;
+            }
+            match arc_verdict(na, nb, rel, margin, early) {
+                Some(false) => continue,
+                Some(true) => return true,
+                None => {}
+            }
+            open(ta, tb, ia, ib, &mut stack);
+            continue;
+        }
         let Some(d2) = near_chords(na, nb, rel, margin) else {
             continue;
         };
@@ -287,25 +568,32 @@ pub(crate) fn find_near(
             }
             continue;
         }
-        // Open both when they are of a size (halves the levels walked), else the larger.
-        if both_open(na, nb) {
-            let [l, r] = children(ta, ia);
-            let [l2, r2] = children(tb, ib);
-            stack.push((r, r2));
-            stack.push((r, l2));
-            stack.push((l, r2));
-            stack.push((l, l2));
-        } else if open_a(na, nb) {
-            let [l, r] = children(ta, ia);
-            stack.push((r, ib));
-            stack.push((l, ib));
-        } else {
-            let [l, r] = children(tb, ib);
-            stack.push((ia, r));
-            stack.push((ia, l));
-        }
+        open(ta, tb, ia, ib, &mut stack);
     }
     false
+}
+
+/// Pushes the children of the pair (ia, ib): of both when they are of a size (halves the
+/// levels walked), else of the larger.
+#[inline]
+fn open(ta: &CapsuleTree, tb: &CapsuleTree, ia: u32, ib: u32, stack: &mut Stack<(u32, u32)>) {
+    let (na, nb) = (&ta.nodes[ia as usize], &tb.nodes[ib as usize]);
+    if both_open(na, nb) {
+        let [l, r] = children(ta, ia);
+        let [l2, r2] = children(tb, ib);
+        stack.push((r, r2));
+        stack.push((r, l2));
+        stack.push((l, r2));
+        stack.push((l, l2));
+    } else if open_a(na, nb) {
+        let [l, r] = children(ta, ia);
+        stack.push((r, ib));
+        stack.push((l, ib));
+    } else {
+        let [l, r] = children(tb, ib);
+        stack.push((ia, r));
+        stack.push((ia, l));
+    }
 }
 
 /// [`find_near`] restricted to the segment pairs `pairs` (a superset of the pairs it
@@ -404,6 +692,166 @@ mod tests {
             for s in &segs[n.first as usize..(n.first + n.len) as usize] {
                 for v in s {
                     assert!(point_segment_d2(*v, n.p, n.q).sqrt() <= n.r + 1e-15);
+                }
+            }
+        }
+    }
+
+    /// A Lamé curve |x|^n + |y|^n = 1 sampled at `k` parametric steps over the polar
+    /// opening `open` about +x (ψ = 0 closes it).
+    fn lame(n: f64, k: usize, open: f64) -> Vec<[[f64; 2]; 2]> {
+        let f = |c: f64| c.signum() * c.abs().powf(2.0 / n);
+        let v: Vec<[f64; 2]> = (0..=k)
+            .map(|i| {
+                let t = open / 2.0 + (std::f64::consts::TAU - open) * i as f64 / k as f64;
+                [f(t.cos()), f(t.sin())]
+            })
+            .collect();
+        v.windows(2).map(|w| [w[0], w[1]]).collect()
+    }
+
+    #[test]
+    fn every_arc_band_holds_its_run_both_ways() {
+        for segs in [
+            arc(301, 1.0),
+            arc(200, 0.0),
+            lame(0.5, 400, 0.0),
+            lame(0.5, 300, 1.0),
+            lame(8.0, 300, 1.0),
+        ] {
+            let t = CapsuleTree::new(&segs);
+            let mut arcs = 0;
+            for n in t.nodes.iter().filter(|n| n.band.is_finite()) {
+                arcs += 1;
+                let run = &segs[n.first as usize..(n.first + n.len) as usize];
+                let a0 = n.w[1].atan2(n.w[0]);
+                let half = if n.cos_half < -1.0 {
+                    std::f64::consts::PI
+                } else {
+                    n.cos_half.acos()
+                };
+                // distance from x to the arc, by dense sampling of the arc
+                let off = |x: [f64; 2]| {
+                    (0..=2000)
+                        .map(|j| {
+                            let a = a0 - half + 2.0 * half * j as f64 / 2000.0;
+                            (x[0] - n.c[0] - n.rad * a.cos()).hypot(x[1] - n.c[1] - n.rad * a.sin())
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                };
+                for s in run {
+                    for j in 0..=10 {
+                        let f = j as f64 / 10.0;
+                        let x = [
+                            s[0][0] + f * (s[1][0] - s[0][0]),
+                            s[0][1] + f * (s[1][1] - s[0][1]),
+                        ];
+                        let sampling = n.rad * half / 2000.0;
+                        assert!(off(x) <= n.band + sampling, "run point off its arc");
+                    }
+                }
+                // arc points in the sweep are within the band of the run
+                for j in 0..=50 {
+                    let a = a0 - half + 2.0 * half * j as f64 / 50.0;
+                    let y = [n.c[0] + n.rad * a.cos(), n.c[1] + n.rad * a.sin()];
+                    let d = run
+                        .iter()
+                        .map(|s| point_segment_d2(y, s[0], s[1]))
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt();
+                    assert!(
+                        d <= n.band + 1e-12,
+                        "arc point {d} from its run, band {}",
+                        n.band
+                    );
+                }
+            }
+            assert!(arcs > 0);
+        }
+    }
+
+    #[test]
+    fn tree_visits_match_brute_force_on_lame_curves() {
+        let shapes = [
+            lame(0.5, 300, 0.0),
+            lame(0.5, 200, 1.0),
+            lame(2.0, 200, 3.0),
+            lame(8.0, 250, 0.0),
+            arc(150, 0.0),
+        ];
+        for (ka, a) in shapes.iter().enumerate() {
+            for b in &shapes[ka..] {
+                let (ta, tb) = (CapsuleTree::new(a), CapsuleTree::new(b));
+                for k in 0..150 {
+                    let x = -2.4 + 4.8 * ((k * 37) % 150) as f64 / 150.0;
+                    let y = -2.4 + 4.8 * ((k * 91) % 150) as f64 / 150.0;
+                    let rel = Rel::new(&Pose::new(x, y, 0.7 * k as f64));
+                    for margin in [0.02, 0.1, 0.25] {
+                        let mut brute = Vec::new();
+                        for (i, sa) in a.iter().enumerate() {
+                            for (j, sb) in b.iter().enumerate() {
+                                let d2 = segment_segment_d2(
+                                    sa[0],
+                                    sa[1],
+                                    rel.apply(sb[0]),
+                                    rel.apply(sb[1]),
+                                );
+                                if d2 < margin * margin {
+                                    brute.push((i as u32, j as u32));
+                                }
+                            }
+                        }
+                        let mut seen = Vec::new();
+                        find_near(&ta, &tb, &rel, margin, false, |i, j, _| {
+                            seen.push((i, j));
+                            false
+                        });
+                        seen.sort_unstable();
+                        assert_eq!(seen, brute, "k={k} margin={margin}");
+                        let hit = find_near(&ta, &tb, &rel, margin, true, |_, _, _| true);
+                        assert_eq!(hit, !brute.is_empty(), "k={k} margin={margin}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// Rings and half rings about one centre (identical poses, nested rings): the arcs'
+    /// concentric branch, where the line of centres is undefined.
+    #[test]
+    fn concentric_arcs_match_brute_force() {
+        let scaled = |segs: Vec<[[f64; 2]; 2]>, k: f64| -> Vec<[[f64; 2]; 2]> {
+            segs.iter()
+                .map(|s| [[k * s[0][0], k * s[0][1]], [k * s[1][0], k * s[1][1]]])
+                .collect()
+        };
+        let shapes = [
+            arc(200, 0.0),
+            arc(150, std::f64::consts::PI),
+            scaled(arc(200, 0.0), 1.1),
+        ];
+        for a in &shapes {
+            for b in &shapes {
+                let (ta, tb) = (CapsuleTree::new(a), CapsuleTree::new(b));
+                for angle in [0.0, 1e-12, 0.5, std::f64::consts::PI] {
+                    let rel = Rel::new(&Pose::new(0.0, 0.0, angle));
+                    let brute = a
+                        .iter()
+                        .flat_map(|sa| {
+                            b.iter().map(move |sb| {
+                                segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]))
+                            })
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt();
+                    for margin in [0.05, 0.099, 0.101, 0.2] {
+                        let hit = find_near(&ta, &tb, &rel, margin, true, |_, _, _| true);
+                        assert_eq!(
+                            hit,
+                            brute < margin,
+                            "angle={angle} margin={margin} d={brute}"
+                        );
+                    }
                 }
             }
         }

@@ -18,6 +18,6 @@ pub use capsules::CapsuleTree;
 pub use contact::{
     contact_reach, contacts, contacts_among, near_segments, within, Contact, NearPair,
 };
-pub use overlap::{distance, distance_many, overlaps, overlaps_many, overlaps_relative};
-pub use pose::{PeriodicBox, Pose};
+pub use overlap::{apart, distance, distance_many, overlaps, overlaps_many, overlaps_relative};
+pub use pose::{relative, rotated_into, separation, PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};

@@ -6,7 +6,7 @@
 //! lines come closer than the sum of the half-widths.
 
 use super::capsules::{find_near, min_distance, Rel};
-use super::pose::{relative, PeriodicBox, Pose};
+use super::pose::{relative, rotated_into, separation, PeriodicBox, Pose};
 use super::shape::Shape;
 use crate::error::Result;
 use parry2d_f64::math::{Isometry, Point, Translation};
@@ -127,7 +127,49 @@ fn overlaps_checked(
     pb: &Pose,
     pbox: Option<&PeriodicBox>,
 ) -> bool {
-    overlaps_relative(a, b, &relative(pa, pb, pbox))
+    overlaps_placed(a, &Placed::new(*pa), b, pb, pbox)
+}
+
+/// A body's pose with the sine and cosine of its angle, computed once for all the
+/// bodies it meets.
+#[derive(Debug, Clone, Copy)]
+struct Placed {
+    pose: Pose,
+    sin_cos: (f64, f64),
+}
+
+impl Placed {
+    fn new(pose: Pose) -> Self {
+        Placed {
+            pose,
+            sin_cos: pose.angle.sin_cos(),
+        }
+    }
+}
+
+/// [`overlaps_checked`] for a placed a: far pairs leave before any rotation.
+#[inline]
+fn overlaps_placed(
+    a: &Shape,
+    pa: &Placed,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> bool {
+    let d = separation(&pa.pose, pb, pbox);
+    if apart(a, b, d) {
+        return false;
+    }
+    overlaps_relative(a, b, &rotated_into(&pa.pose, pa.sin_cos, d, pb))
+}
+
+/// Whether the bounding circles of a and b, centres `d` apart (lab frame), are clearly
+/// apart: a margin of 1e-12 keeps every verdict what [`overlaps_relative`]'s own test on
+/// the rotated vector gives, so skipping the rotation changes no result.
+#[inline]
+pub fn apart(a: &Shape, b: &Shape, d: [f64; 2]) -> bool {
+    let reach = a.bounding_radius() + b.bounding_radius();
+    d[0] * d[0] + d[1] * d[1] >= reach * reach * (1.0 + 1e-12)
 }
 
 /// Overlap of b placed at `rel` in a's frame (b's origin and angle relative to a's):
@@ -164,46 +206,74 @@ pub fn distance(
 
 /// [`distance`] for inputs already checked.
 fn distance_checked(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, pbox: Option<&PeriodicBox>) -> f64 {
-    let rel = Rel::new(&relative(pa, pb, pbox));
+    distance_placed(a, &Placed::new(*pa), b, pb, pbox)
+}
+
+/// [`distance_checked`] for a placed a.
+fn distance_placed(
+    a: &Shape,
+    pa: &Placed,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> f64 {
+    let d = separation(&pa.pose, pb, pbox);
+    let rel = Rel::new(&rotated_into(&pa.pose, pa.sin_cos, d, pb));
     min_distance(a.capsules(), b.capsules(), &rel) - a.radius() - b.radius()
 }
 
-/// Applies `query` to rows `poses_a[k]`, `poses_b[k]` in parallel, after checking every
-/// input once up front (matching lengths, finite poses, a box that holds the pair), so a
-/// bad row is reported before any work and the per-pair path does no checks.
+/// Applies `query` to rows `poses_a[k]`, `poses_b[k]` in parallel (one row of `poses_a`
+/// is used for every row of `poses_b`), after checking every input up front (matching
+/// lengths, finite poses, a box that holds the pair), so a bad row is reported before
+/// any work and the per-pair path does no checks. The checks run in parallel too and
+/// report the first bad row, whatever the thread count.
 fn par_pairs<T: Send>(
     a: &Shape,
     poses_a: &[Pose],
     b: &Shape,
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
-    query: impl Fn(&Shape, &Pose, &Shape, &Pose, Option<&PeriodicBox>) -> T + Sync,
+    query: impl Fn(&Shape, &Placed, &Shape, &Pose, Option<&PeriodicBox>) -> T + Sync,
 ) -> Result<Vec<T>> {
-    if poses_a.len() != poses_b.len() {
+    if poses_a.len() != poses_b.len() && poses_a.len() != 1 {
         return Err(crate::SespError::invalid(
             "poses_b",
             format!("{} rows", poses_b.len()),
-            format!("as many rows as poses_a ({})", poses_a.len()),
+            format!(
+                "as many rows as poses_a ({}), or poses_a one row",
+                poses_a.len()
+            ),
         ));
     }
-    for p in poses_a {
-        p.check("poses_a")?;
-    }
-    for p in poses_b {
-        p.check("poses_b")?;
+    for (name, poses) in [("poses_a", poses_a), ("poses_b", poses_b)] {
+        // One pass over plain floats (a few ns per thousand rows); `check` names the row.
+        if !poses.iter().all(|p| (p.x + p.y + p.angle).is_finite()) {
+            for p in poses {
+                p.check(name)?;
+            }
+        }
     }
     if let Some(bx) = pbox {
         bx.check_pair(a, b)?;
+    }
+    if let [one] = poses_a {
+        let pa = Placed::new(*one);
+        return Ok(poses_b
+            .par_iter()
+            .with_min_len(256)
+            .map(|pb| query(a, &pa, b, pb, pbox))
+            .collect());
     }
     Ok(poses_a
         .par_iter()
         .zip(poses_b.par_iter())
         .with_min_len(256)
-        .map(|(pa, pb)| query(a, pa, b, pb, pbox))
+        .map(|(pa, pb)| query(a, &Placed::new(*pa), b, pb, pbox))
         .collect())
 }
 
-/// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]`, in parallel.
+/// Overlap verdicts for many pose pairs, `poses_a[k]` with `poses_b[k]` (or one pose
+/// of a against every row of `poses_b`), in parallel.
 pub fn overlaps_many(
     a: &Shape,
     poses_a: &[Pose],
@@ -211,10 +281,11 @@ pub fn overlaps_many(
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<bool>> {
-    par_pairs(a, poses_a, b, poses_b, pbox, overlaps_checked)
+    par_pairs(a, poses_a, b, poses_b, pbox, overlaps_placed)
 }
 
-/// Signed surface distances for many pose pairs, in parallel (see [`distance`]).
+/// Signed surface distances for many pose pairs, in parallel (see [`distance`] and
+/// [`overlaps_many`]).
 pub fn distance_many(
     a: &Shape,
     poses_a: &[Pose],
@@ -222,5 +293,5 @@ pub fn distance_many(
     poses_b: &[Pose],
     pbox: Option<&PeriodicBox>,
 ) -> Result<Vec<f64>> {
-    par_pairs(a, poses_a, b, poses_b, pbox, distance_checked)
+    par_pairs(a, poses_a, b, poses_b, pbox, distance_placed)
 }

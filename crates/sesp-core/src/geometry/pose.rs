@@ -103,11 +103,24 @@ impl PeriodicBox {
 /// minimum-imaged in `pbox` when given.
 #[inline]
 pub fn relative(pa: &Pose, pb: &Pose, pbox: Option<&PeriodicBox>) -> Pose {
-    let mut d = [pb.x - pa.x, pb.y - pa.y];
-    if let Some(bx) = pbox {
-        d = bx.wrap(d);
+    rotated_into(pa, pa.angle.sin_cos(), separation(pa, pb, pbox), pb)
+}
+
+/// b's origin minus a's in the lab frame, minimum-imaged in `pbox` when given: its
+/// length is the centres' distance, known before any rotation is computed.
+#[inline]
+pub fn separation(pa: &Pose, pb: &Pose, pbox: Option<&PeriodicBox>) -> [f64; 2] {
+    let d = [pb.x - pa.x, pb.y - pa.y];
+    match pbox {
+        Some(bx) => bx.wrap(d),
+        None => d,
     }
-    let (s, c) = pa.angle.sin_cos();
+}
+
+/// [`relative`] from the [`separation`] `d` and a's `(sin, cos)`, computed once when one
+/// body meets many.
+#[inline]
+pub fn rotated_into(pa: &Pose, (s, c): (f64, f64), d: [f64; 2], pb: &Pose) -> Pose {
     Pose {
         x: c * d[0] + s * d[1],
         y: -s * d[0] + c * d[1],

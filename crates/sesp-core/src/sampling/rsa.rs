@@ -14,8 +14,8 @@
 use super::streams::{stream, Monitor};
 use crate::error::{Result, SespError};
 use crate::geometry::cells::CellGrid;
-use crate::geometry::pose::relative;
-use crate::geometry::{overlaps_relative, PeriodicBox, Pose, Shape};
+use crate::geometry::pose::{rotated_into, separation};
+use crate::geometry::{apart, overlaps_relative, PeriodicBox, Pose, Shape};
 use rand::Rng;
 use std::borrow::Borrow;
 use std::f64::consts::TAU;
@@ -208,10 +208,14 @@ pub fn rsa<S: Borrow<Shape>>(
             rng.random::<f64>() * TAU,
         );
         let shape = shapes[s];
+        // The trial's rotation once per attempt; neighbours whose bounding circles are
+        // apart leave before any rotation (the same verdicts as `relative` would give).
+        let sc = p.angle.sin_cos();
         let hit = grid.any_near(p.x, p.y, |j| {
             let other = shapes[out.species[j as usize] as usize];
-            let rel = relative(&p, &out.poses[j as usize], Some(pbox));
-            overlaps_relative(shape, other, &rel)
+            let q = &out.poses[j as usize];
+            let d = separation(&p, q, Some(pbox));
+            !apart(shape, other, d) && overlaps_relative(shape, other, &rotated_into(&p, sc, d, q))
         });
         if hit {
             failures += 1;
