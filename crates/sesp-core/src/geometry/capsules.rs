@@ -187,6 +187,12 @@ fn build(segs: &[[[f64; 2]; 2]], lo: usize, hi: usize, nodes: &mut Vec<Node>) ->
         build(segs, lo, m, nodes);
         let right = build(segs, m, hi, nodes);
         nodes[k].right = right;
+        // An arc no tighter than the children's capsules saves no level of the walk and
+        // costs twice a capsule test (docs/benchmarks.md): drop it.
+        let children = nodes[k + 1].r.max(nodes[right as usize].r);
+        if nodes[k].band >= children {
+            nodes[k].band = f64::INFINITY;
+        }
     }
     k as u32
 }
