@@ -93,10 +93,8 @@ def pose_pair(pose_a: object, pose_b: object) -> tuple[np.ndarray, np.ndarray, b
     native side uses that row for all, without a copy); True when both were single."""
     a, one_a = poses("pose_a", pose_a)
     b, one_b = poses("pose_b", pose_b)
-    if len(a) != len(b):
-        if len(a) == 1:
-            pass
-        elif len(b) == 1:
+    if len(a) != len(b) and len(a) != 1:
+        if len(b) == 1:
             b = np.repeat(b, len(a), axis=0)
         else:
             raise ParameterError(

@@ -58,6 +58,9 @@ fn near_segments_match_a_brute_force_scan() {
     }
     assert_eq!(bad, 0);
 }
+// The brute force repeats the crate's segment distance formula (private to it) on
+// purpose: the listed pairs are compared with it bit for bit at the margin, which a
+// different formula (parry's) could round to the other side.
 fn psd(v: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
     let (ex, ey) = (q[0] - p[0], q[1] - p[1]);
     let (wx, wy) = (v[0] - p[0], v[1] - p[1]);

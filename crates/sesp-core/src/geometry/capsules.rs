@@ -38,14 +38,8 @@ struct Node {
     /// for a cheap first rejection.
     mid: [f64; 2],
     reach: f64,
-    /// The fat arc (see the module docs): centre, radius, band (infinite when the node
-    /// has no arc), the unit direction of the arc's middle from the centre and the
-    /// cosine of half its sweep (below −1 for a full circle).
-    c: [f64; 2],
-    rad: f64,
-    band: f64,
-    w: [f64; 2],
-    cos_half: f64,
+    /// The fat arc (see the module docs); [`Arc::NONE`] when the node has none.
+    arc: Arc,
     first: u32,
     len: u32,
     right: u32,
@@ -160,24 +154,14 @@ fn build(segs: &[[[f64; 2]; 2]], lo: usize, hi: usize, nodes: &mut Vec<Node>) ->
     } else {
         None
     };
-    let arc = arc.unwrap_or(Arc {
-        c: [0.0; 2],
-        rad: 0.0,
-        band: f64::INFINITY,
-        w: [1.0, 0.0],
-        cos_half: 2.0,
-    });
+    let arc = arc.unwrap_or(Arc::NONE);
     nodes.push(Node {
         p,
         q,
         r,
         mid,
         reach: half + r + 1e-12 * (1.0 + scale),
-        c: arc.c,
-        rad: arc.rad,
-        band: arc.band,
-        w: arc.w,
-        cos_half: arc.cos_half,
+        arc,
         first: lo as u32,
         len: (hi - lo) as u32,
         right: 0,
@@ -190,20 +174,44 @@ fn build(segs: &[[[f64; 2]; 2]], lo: usize, hi: usize, nodes: &mut Vec<Node>) ->
         // An arc no tighter than the children's capsules saves no level of the walk and
         // costs twice a capsule test (docs/benchmarks.md): drop it.
         let children = nodes[k + 1].r.max(nodes[right as usize].r);
-        if nodes[k].band >= children {
-            nodes[k].band = f64::INFINITY;
+        if nodes[k].arc.band >= children {
+            nodes[k].arc = Arc::NONE;
         }
     }
     k as u32
 }
 
-/// A fat arc of a run (see the module docs).
+/// A fat arc of a run (see the module docs): centre, radius, band, the unit direction
+/// of the arc's middle from the centre and the cosine of half its sweep (below −1 for a
+/// full circle).
+#[derive(Debug, Clone, Copy)]
 struct Arc {
     c: [f64; 2],
     rad: f64,
     band: f64,
     w: [f64; 2],
     cos_half: f64,
+}
+
+impl Arc {
+    /// No arc: an infinite band, which no gate passes.
+    const NONE: Arc = Arc {
+        c: [0.0; 2],
+        rad: 0.0,
+        band: f64::INFINITY,
+        w: [1.0, 0.0],
+        cos_half: 2.0,
+    };
+
+    /// The arc with b's frame mapped into a's by `rel` (centre moved, direction turned).
+    #[inline]
+    fn placed(&self, rel: &Rel) -> Arc {
+        Arc {
+            c: rel.apply(self.c),
+            w: rel.rotate(self.w),
+            ..*self
+        }
+    }
 }
 
 /// Largest circle radius an arc may have: flatter runs are left to their capsules,
@@ -299,10 +307,7 @@ fn circumcentre(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
 
 /// One node's fat arc placed in a's frame, with its run's end points.
 struct PlacedArc {
-    c: [f64; 2],
-    rad: f64,
-    w: [f64; 2],
-    cos_half: f64,
+    arc: Arc,
     p: [f64; 2],
     q: [f64; 2],
 }
@@ -312,7 +317,7 @@ impl PlacedArc {
     /// in the cosine: no divisions, this runs at every arc test.
     #[inline]
     fn holds(&self, v: [f64; 2], l: f64, slack: f64) -> bool {
-        v[0] * self.w[0] + v[1] * self.w[1] >= (self.cos_half + slack) * l
+        v[0] * self.arc.w[0] + v[1] * self.arc.w[1] >= (self.arc.cos_half + slack) * l
     }
 
     /// Distance from `x` to the arc: radial when `x`'s direction from the centre lies in
@@ -320,10 +325,10 @@ impl PlacedArc {
     /// angle away from the radial one).
     #[inline]
     fn distance_to(&self, x: [f64; 2]) -> f64 {
-        let v = [x[0] - self.c[0], x[1] - self.c[1]];
+        let v = [x[0] - self.arc.c[0], x[1] - self.arc.c[1]];
         let l = (v[0] * v[0] + v[1] * v[1]).sqrt();
         if l > 0.0 && self.holds(v, l, 0.0) {
-            return (l - self.rad).abs();
+            return (l - self.arc.rad).abs();
         }
         let d2 = |e: [f64; 2]| (x[0] - e[0]) * (x[0] - e[0]) + (x[1] - e[1]) * (x[1] - e[1]);
         d2(self.p).min(d2(self.q)).sqrt()
@@ -340,7 +345,7 @@ fn arc_bounds(a: &PlacedArc, b: &PlacedArc, dv: [f64; 2], d: f64) -> (f64, f64) 
         .min(a.distance_to(b.q))
         .min(b.distance_to(a.p))
         .min(b.distance_to(a.q));
-    let (ra, rb) = (a.rad, b.rad);
+    let (ra, rb) = (a.arc.rad, b.arc.rad);
     if d <= 1e-9 * (ra + rb) {
         // (Nearly) concentric: any two points are at least |ra − rb| apart.
         return (ends.min((ra - rb).abs()), ends);
@@ -383,30 +388,24 @@ fn arc_bounds(a: &PlacedArc, b: &PlacedArc, dv: [f64; 2], d: f64) -> (f64, f64) 
 /// they certainly come closer, None when the arcs cannot tell.
 #[inline]
 fn arc_verdict(na: &Node, nb: &Node, rel: &Rel, margin: f64, accept: bool) -> Option<bool> {
-    let bands = na.band + nb.band;
-    let cb = rel.apply(nb.c);
-    let (dx, dy) = (cb[0] - na.c[0], cb[1] - na.c[1]);
+    let bands = na.arc.band + nb.arc.band;
+    let (aa, ab) = (na.arc, nb.arc.placed(rel));
+    let (dx, dy) = (ab.c[0] - aa.c[0], ab.c[1] - aa.c[1]);
     let d = (dx * dx + dy * dy).sqrt();
     // The circles' distance as curves bounds the arcs' from below, and is cheap.
-    let cd = (d - na.rad - nb.rad)
-        .max((na.rad - nb.rad).abs() - d)
+    let cd = (d - aa.rad - ab.rad)
+        .max((aa.rad - ab.rad).abs() - d)
         .max(0.0);
     if cd - bands >= margin + ARC_GAP {
         return Some(false);
     }
     let a = PlacedArc {
-        c: na.c,
-        rad: na.rad,
-        w: na.w,
-        cos_half: na.cos_half,
+        arc: aa,
         p: na.p,
         q: na.q,
     };
     let b = PlacedArc {
-        c: cb,
-        rad: nb.rad,
-        w: rel.rotate(nb.w),
-        cos_half: nb.cos_half,
+        arc: ab,
         p: rel.apply(nb.p),
         q: rel.apply(nb.q),
     };
@@ -544,7 +543,7 @@ pub(crate) fn find_near(
     while let Some((ia, ib)) = stack.pop() {
         let na = &ta.nodes[ia as usize];
         let nb = &tb.nodes[ib as usize];
-        if na.band + nb.band < ARC_GATE * (na.r + nb.r) {
+        if na.arc.band + nb.arc.band < ARC_GATE * (na.r + nb.r) {
             // Both have arcs much tighter than their capsules: the arcs decide, or open.
             if discs_apart(na, nb, rel, margin) {
                 continue;
@@ -727,21 +726,28 @@ mod tests {
         ] {
             let t = CapsuleTree::new(&segs);
             let mut arcs = 0;
-            for n in t.nodes.iter().filter(|n| n.band.is_finite()) {
+            for n in t.nodes.iter().filter(|n| n.arc.band.is_finite()) {
+                let Arc {
+                    c,
+                    rad,
+                    band,
+                    w,
+                    cos_half,
+                } = n.arc;
                 arcs += 1;
                 let run = &segs[n.first as usize..(n.first + n.len) as usize];
-                let a0 = n.w[1].atan2(n.w[0]);
-                let half = if n.cos_half < -1.0 {
+                let a0 = w[1].atan2(w[0]);
+                let half = if cos_half < -1.0 {
                     std::f64::consts::PI
                 } else {
-                    n.cos_half.acos()
+                    cos_half.acos()
                 };
                 // distance from x to the arc, by dense sampling of the arc
                 let off = |x: [f64; 2]| {
                     (0..=2000)
                         .map(|j| {
                             let a = a0 - half + 2.0 * half * j as f64 / 2000.0;
-                            (x[0] - n.c[0] - n.rad * a.cos()).hypot(x[1] - n.c[1] - n.rad * a.sin())
+                            (x[0] - c[0] - rad * a.cos()).hypot(x[1] - c[1] - rad * a.sin())
                         })
                         .fold(f64::INFINITY, f64::min)
                 };
@@ -752,23 +758,23 @@ mod tests {
                             s[0][0] + f * (s[1][0] - s[0][0]),
                             s[0][1] + f * (s[1][1] - s[0][1]),
                         ];
-                        let sampling = n.rad * half / 2000.0;
-                        assert!(off(x) <= n.band + sampling, "run point off its arc");
+                        let sampling = rad * half / 2000.0;
+                        assert!(off(x) <= band + sampling, "run point off its arc");
                     }
                 }
                 // arc points in the sweep are within the band of the run
                 for j in 0..=50 {
                     let a = a0 - half + 2.0 * half * j as f64 / 50.0;
-                    let y = [n.c[0] + n.rad * a.cos(), n.c[1] + n.rad * a.sin()];
+                    let y = [c[0] + rad * a.cos(), c[1] + rad * a.sin()];
                     let d = run
                         .iter()
                         .map(|s| point_segment_d2(y, s[0], s[1]))
                         .fold(f64::INFINITY, f64::min)
                         .sqrt();
                     assert!(
-                        d <= n.band + 1e-12,
+                        d <= band + 1e-12,
                         "arc point {d} from its run, band {}",
-                        n.band
+                        band
                     );
                 }
             }

@@ -225,8 +225,8 @@ fn distance_placed(
 /// Applies `query` to rows `poses_a[k]`, `poses_b[k]` in parallel (one row of `poses_a`
 /// is used for every row of `poses_b`), after checking every input up front (matching
 /// lengths, finite poses, a box that holds the pair), so a bad row is reported before
-/// any work and the per-pair path does no checks. The checks run in parallel too and
-/// report the first bad row, whatever the thread count.
+/// any work and the per-pair path does no checks. The checks are one serial pass over
+/// the floats (rayon's `position_first` cost ~15 ns a row) and name the first bad row.
 fn par_pairs<T: Send>(
     a: &Shape,
     poses_a: &[Pose],
