@@ -60,8 +60,18 @@ def best_of(fn, repeat=5):
     return min(times)
 
 
+def one_core() -> None:
+    """Pins this process to one core: unpinned, the single rayon worker and the waiting
+    caller wander between the two cores and one-thread timings varied by up to 50 %
+    between runs (47-76 ns for the same n = 2 ring test). Shapely is timed pinned too."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
 def run_threads(pairs: int) -> None:
     """Child process: time sesp only, with RAYON_NUM_THREADS set by the parent."""
+    if os.environ.get("RAYON_NUM_THREADS") == "1":
+        one_core()
     rng = np.random.default_rng(0)
     for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
         s = sesp.Shape.sesp(n, psi, 0.1)
@@ -92,6 +102,7 @@ def main() -> None:
             if line.strip():
                 n, psi, t = line.split()
                 per[(float(n), float(psi), threads)] = float(t)
+    one_core()
     rng = np.random.default_rng(0)
     print(
         f"# overlap benchmark, {platform.processor() or platform.machine()}, "

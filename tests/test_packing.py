@@ -16,10 +16,12 @@ DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]  # 1 : 1.4
 
 
 @pytest.mark.slow
-def test_bidisperse_disks_jam_at_084_with_z_4():
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass"])
+def test_bidisperse_disks_jam_at_084_with_z_4(relaxer):
     """Frictionless bidisperse disks (1:1.4, 50:50, N = 256) jam at φ_J ≈ 0.84 with an
-    isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003)."""
-    run = sesp.pack(DISKS, [128, 128], seed=0, progress=False)
+    isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003), whichever
+    FIRE relaxes them."""
+    run = sesp.pack(DISKS, [128, 128], seed=0, progress=False, relaxer=relaxer)
     assert abs(run.rlp - 0.84) < 0.01, run.rlp
     # isostatic disks: the spanning rigid cluster and the pressure onset coincide
     assert abs(run.onset - run.rlp) <= 1e-3
@@ -157,13 +159,14 @@ def _net_forces(frame, contacts):
 
 
 @pytest.mark.slow
-def test_semicircles_jam_hypostatic_and_at_rest():
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass"])
+def test_semicircles_jam_hypostatic_and_at_rest(relaxer):
     """Frictionless semicircular arcs (n = 2, ψ = π, t = 0.2): the relaxations reach rest
     by the documented force criterion (checked here from the contact table), and the
     jammed network is hypostatic or isostatic, z ≤ 2·3 without rattlers (the small excess
     allowed is the pressure above onset, P/k ~ 1e-6, 0.1 contacts per body at most)."""
     shape = sesp.Shape.sesp(2, np.pi, thickness=0.2)
-    run = sesp.pack(shape, 64, seed=1, progress=False)
+    run = sesp.pack(shape, 64, seed=1, progress=False, relaxer=relaxer)
     assert 0.38 < run.onset < 0.5, run.onset  # (the paper's LAMMPS runs: onset near 0.37)
     assert run.rcp > run.onset
     # a spanning rigid cluster needs z ≈ 6: hypostatic packings reach it later, if at all

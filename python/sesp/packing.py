@@ -46,7 +46,7 @@ from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 from .shape import Shape
 
-RELAXERS = ("fire", "overdamped")
+RELAXERS = ("fire", "fire-mass", "overdamped")
 #: the transitions a run can stop after, in the order the compression meets them
 UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
@@ -88,9 +88,12 @@ class PackingRun:
 
     Attributes:
         table: one row per accepted increment: ``phi, number_density, z, z_nonrattler,
-            rattler_fraction, pressure, energy, max_overlap, steps, seconds, converged,
-            jammed, stalled, rigid_fraction, spans, floppy_modes, sliding_fraction``
-            (``max_overlap`` in units of the thinnest thickness; ``stalled``: the
+            rattler_fraction, pressure, energy, max_overlap, steps, rejected_steps,
+            seconds, converged, jammed, stalled, rigid_fraction, spans, floppy_modes,
+            sliding_fraction`` (``max_overlap`` in units of the thinnest thickness;
+            ``rejected_steps``: relaxation steps of the bisection trials found crossing
+            and reverted since the row before, so ``steps + rejected_steps`` is all the
+            work behind a row; ``stalled``: the
             relaxation stopped at a kinked energy minimum, see ``stall_window``;
             ``rigid_fraction`` the largest rigid cluster's share of all bodies;
             ``sliding_fraction`` the share of contacts at the Coulomb limit, NaN
@@ -117,6 +120,7 @@ class PackingRun:
         rows = raw["rows"]
         self.table = pl.DataFrame(rows).with_columns(
             pl.col("steps").cast(pl.Int64),
+            pl.col("rejected_steps").cast(pl.Int64),
             pl.col("converged").cast(pl.Boolean),
             pl.col("jammed").cast(pl.Boolean),
             pl.col("stalled").cast(pl.Boolean),
@@ -296,8 +300,11 @@ def pack(
         stiffness: Hertz k (F = k δ^{3/2}).
         tolerance: rest when every body's net force (and torque / bounding radius) is
             below this times the mean contact force.
-        relaxer: ``"fire"`` (default: measured 2-3x faster to rest) or ``"overdamped"``
-            (velocity ∝ force; the energy never rises).
+        relaxer: ``"fire"`` (default: measured 2-3x faster to rest than overdamped),
+            ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
+            whose time step is stable by construction; 1.3-1.5x faster than ``"fire"``
+            over three seeds of 256 disks and of 100 semicircles, docs/benchmarks.md) or
+            ``"overdamped"`` (velocity ∝ force; the energy never rises).
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -308,6 +315,8 @@ def pack(
             exact curves, so it trades speed only; φ uses the given shapes' areas.
         dt_factor: FIRE's time-step cap in units of the stiffest contact's 1/√K (1.0 is
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
+            For ``"fire-mass"`` the cap itself in its mass-weighted units, where every
+            network is stable below √2 (1.0 is 0.71 of that bound).
         stall_window: a relaxation stops as *stalled* (counted as at rest, row column
             ``stalled``) when over this many steps its worst residual has not halved and
             its energy changed by less than 1e-4 of itself; 0 never. Flat faces (n = 1)

@@ -142,7 +142,8 @@ class Scene:
             ``target_fraction`` or 0.1).
         target_fraction: a dispersion stops at this packing fraction (None: saturation).
         stiffness: Hertz k of a packing's contacts.
-        relaxer: ``"fire"`` or ``"overdamped"`` (the damping of the packing dynamics).
+        relaxer: ``"fire"``, ``"fire-mass"`` or ``"overdamped"`` (the damping of the
+            packing dynamics; see :func:`sesp.pack`).
         friction: Coulomb μ of a packing's contacts (0: frictionless, and no tangential
             state exists; > 0: a capped tangential spring per contact, and rigidity
             counts the contacts that hold as two bars).
@@ -239,8 +240,8 @@ class Scene:
             and self.stiffness > 0
         ):
             out.append(f"stiffness = {self.stiffness!r} must be finite and > 0")
-        if self.relaxer not in ("fire", "overdamped"):
-            out.append(f"relaxer = {self.relaxer!r} must be 'fire' or 'overdamped'")
+        if self.relaxer not in ("fire", "fire-mass", "overdamped"):
+            out.append(f"relaxer = {self.relaxer!r} must be 'fire', 'fire-mass' or 'overdamped'")
         if not (isinstance(self.replicas, int) and self.replicas >= 1):
             out.append(f"replicas = {self.replicas!r} must be an integer >= 1")
         if not (isinstance(self.seed, int) and 0 <= self.seed < 2**63):

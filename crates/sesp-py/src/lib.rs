@@ -902,12 +902,13 @@ fn pack<'py>(
     let relaxer = match relaxer {
         "overdamped" => Relaxer::Overdamped,
         "fire" => Relaxer::Fire,
+        "fire-mass" => Relaxer::FireMass,
         other => {
             return Err(param(
                 py,
                 "relaxer",
                 format!("{other:?}"),
-                "one of \"fire\", \"overdamped\"",
+                "one of \"fire\", \"fire-mass\", \"overdamped\"",
             ))
         }
     };
@@ -981,6 +982,7 @@ fn pack<'py>(
     rows.set_item("energy", col(&|r| r.energy))?;
     rows.set_item("max_overlap", col(&|r| r.max_overlap))?;
     rows.set_item("steps", col(&|r| r.steps as f64))?;
+    rows.set_item("rejected_steps", col(&|r| r.rejected_steps as f64))?;
     rows.set_item("seconds", col(&|r| r.seconds))?;
     rows.set_item("converged", col(&|r| r.converged as u8 as f64))?;
     rows.set_item("jammed", col(&|r| r.jammed as u8 as f64))?;

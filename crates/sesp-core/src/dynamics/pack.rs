@@ -3,8 +3,10 @@
 //! From a non-overlapping configuration at φ₀, the box and all positions are scaled
 //! affinely to raise φ by Δφ (equivalent to growing the particles), then the system
 //! relaxes to rest; every increment records a row. Two transitions are located by
-//! bisection of the increment (revert to the last accepted state, halve Δφ) down to
-//! `precision`, so they are found to that precision without fine steps everywhere:
+//! bisection of the increment down to `precision` (a crossing trial is reverted to the
+//! last accepted state and Δφ halves; inside such a bracket an accepted trial halves Δφ
+//! too, so no φ found crossing is relaxed again), so they are found to that precision
+//! without fine steps everywhere:
 //!
 //! - RLP: the first relaxed state whose largest rigid cluster (pebble game on the
 //!   contact network, [`crate::rigidity::analyse`]) wraps the periodic box. Each row
@@ -99,6 +101,9 @@ pub struct Row {
     pub max_overlap: f64,
     /// Relaxation steps.
     pub steps: u64,
+    /// Relaxation steps of the trials rejected since the previous row (bisection
+    /// trials found crossing and reverted): with `steps`, the whole work of the row.
+    pub rejected_steps: u64,
     /// Whether the relaxation met the rest criterion (or stalled).
     pub converged: bool,
     /// Whether it stopped stalled at a kinked minimum ([`RelaxSpec::stall_window`]).
@@ -153,15 +158,22 @@ pub struct Packing {
     /// Whether the run stopped because the box became smaller than twice the widest
     /// pair of bodies (too few bodies for that density).
     pub box_limited: bool,
-    /// The increment the next trial uses (halved near a transition): with `last` and
-    /// the transitions found, all a [`resume`] needs.
+    /// The increment the next trial uses (halved near a transition): with `last`,
+    /// `bracket` and the transitions found, all a [`resume`] needs.
     pub step: f64,
+    /// The φ of the last trial found crossing while a transition is being bisected
+    /// (infinite when none): the upper end of the bracket.
+    pub bracket: f64,
+    /// The increment right after that trial was rejected (half the one that found it).
+    pub bracket_step: f64,
+    /// Steps of the rejected trials not yet counted in a row.
+    pub rejected_steps: u64,
 }
 
 /// First bytes of a serialised [`Packing`]: the format is postcard's encoding of these
 /// structs, which changes with them, so a checkpoint is read only by the version
 /// that wrote it.
-const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 2\n");
+const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 3\n");
 
 impl Packing {
     /// The run as bytes (f64 bit for bit), for checkpoints: [`Packing::from_bytes`]
@@ -284,6 +296,7 @@ fn row(
         energy: out.forces.energy,
         max_overlap: out.forces.max_depth / thin,
         steps: out.steps,
+        rejected_steps: 0,
         converged: out.converged,
         stalled: out.stalled,
         seconds,
@@ -447,6 +460,9 @@ pub fn start(
         interrupted: false,
         box_limited: false,
         step: spec.phi_step,
+        bracket: f64::INFINITY,
+        bracket_step: spec.phi_step,
+        rejected_steps: 0,
     })
 }
 
@@ -539,7 +555,25 @@ pub fn resume(
         let crossing = spanning || jamming || too_deep;
         if crossing && p.step > spec.precision {
             p.step *= 0.5; // back to `last`, smaller increment
+            p.bracket = target;
+            p.bracket_step = p.step;
+            p.rejected_steps += out.steps;
             continue;
+        }
+        if !crossing && p.bracket.is_finite() {
+            if target >= p.bracket - 1e-12 {
+                // The bracket's top, relaxed from a state nearer to it, no longer
+                // crosses (a state depends on how fast it was compressed): no
+                // transition is bracketed any more. Go on with the increment that
+                // followed the rejection, as a plain halving would have.
+                p.step = p.bracket_step;
+                p.bracket = f64::INFINITY;
+            } else if p.step > spec.precision {
+                // Inside the bracket: a trial at `target` + step would land on the φ
+                // just found crossing and relax that near-critical state again. Halve
+                // instead (a bisection), so every trial tells something new.
+                p.step *= 0.5;
+            }
         }
         if too_deep {
             p.rcp = Some(p.last.clone());
@@ -555,15 +589,19 @@ pub fn resume(
         if jamming {
             p.onset = Some(p.last.clone());
             p.step = spec.phi_step;
+            p.bracket = f64::INFINITY;
         }
         if spanning {
             p.rlp = Some(p.last.clone());
             p.step = spec.phi_step;
+            p.bracket = f64::INFINITY;
         }
         if kept != i64::MAX && multiple(target) > kept {
             kept = multiple(target);
             p.frames.push(p.last.clone());
         }
+        let mut r = r;
+        r.rejected_steps = std::mem::take(&mut p.rejected_steps);
         p.rows.push(r);
         if !checkpoint(&p) || !monitor.update(p.rows.len() as u64, 0, target) {
             p.interrupted = true;

@@ -1,4 +1,4 @@
-//! Relaxation to rest: overdamped dynamics (the default) or FIRE.
+//! Relaxation to rest: overdamped dynamics, FIRE, or FIRE with a mass per body.
 //!
 //! Coordinates are q = (x, y, g θ) per body, g its radius of gyration about the origin,
 //! so a unit mobility in q moves translation and rotation on the same time scale
@@ -7,7 +7,13 @@
 //! |τ| / R ≤ tol · F̄ (R the bounding radius of the shape as sampled for the run), or
 //! no contact left at all.
 //!
-//! Both relaxers cap each step so no point of any body moves more than `max_move`
+//! FIRE takes one time step for all bodies, capped by the stiffest contact; FIRE with
+//! masses ([`Relaxer::FireMass`]) gives each body a mass from its own contacts (a
+//! Jacobi preconditioner, [`masses`]), under which every contact network is stable
+//! below one fixed step, so bodies held only by soft contacts are not slowed to the
+//! stiffest contact's pace.
+//!
+//! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
 //! through each other. The overdamped step is accepted only if the energy does not
 //! rise (else the step halves), so the energy is monotone.
@@ -34,6 +40,10 @@ pub enum Relaxer {
     Overdamped,
     /// FIRE (Bitzek et al. 2006): inertial steps with velocity mixing and restarts.
     Fire,
+    /// FIRE with a mass per body from its own contacts' stiffness (a Jacobi
+    /// preconditioner, see [`masses`]): bodies held by soft contacts move on their own
+    /// time scale instead of the stiffest contact's.
+    FireMass,
 }
 
 /// Settings of a relaxation.
@@ -293,6 +303,44 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Per-body masses for [`Relaxer::FireMass`], in q-space: m_i = Σ_c K_c (1 + w_ic²) over
+/// i's contacts, K_c = 1.5 k √δ_c the contact's normal stiffness and w_ic = (arm × n) / g_i
+/// its lever arm in q units (0 for a body that does not turn), at least the mean K_c.
+///
+/// Why this mass: a contact's energy is K_c (u_i − u_j)² / 2 with u_i = n · x_i + w_ic q_i,
+/// and (u_i − u_j)² ≤ 2 u_i² + 2 u_j², u_i² ≤ (1 + w_ic²) |z_i|² (Cauchy–Schwarz, z_i
+/// the body's three q coordinates). So zᵀ K z ≤ 2 Σ_i m_i |z_i|²: the mass-weighted
+/// stiffness has no eigenvalue above 2, whatever the network, and the semi-implicit
+/// Euler step is stable for dt < 2 / √2 = √2 in these units (the neglected terms are the
+/// normals' turning, of relative size δ / R).
+fn masses(net: &Net, poses: &[Pose], g: &[f64], turns: &[bool], k: f64) -> Vec<f64> {
+    let mut m = vec![0.0f64; poses.len()];
+    let mut total = 0.0;
+    for c in net {
+        let kc = 1.5 * k * c.depth.sqrt();
+        total += kc;
+        let (i, j) = (c.i as usize, c.j as usize);
+        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
+        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+        for (b, a) in [(i, ai), (j, aj)] {
+            let w = if turns[b] {
+                (a[0] * c.normal[1] - a[1] * c.normal[0]) / g[b]
+            } else {
+                0.0
+            };
+            m[b] += kc * (1.0 + w * w);
+        }
+    }
+    let floor = if net.is_empty() {
+        1.5 * k
+    } else {
+        total / net.len() as f64
+    };
+    m.iter_mut()
+        .for_each(|x| *x = x.max(floor).max(f64::MIN_POSITIVE));
+    m
+}
+
 /// Relaxes `sys` in place until rest or `max_steps`, from no tangential history.
 pub fn relax(sys: &mut System, spec: &RelaxSpec) -> Result<RelaxOutcome> {
     relax_from(sys, spec, Vec::new(), 0.0)
@@ -406,17 +454,34 @@ pub fn relax_from(
                 wrap(sys);
             }
         }
-        Relaxer::Fire => {
+        Relaxer::Fire | Relaxer::FireMass => {
             let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5u32, 1.1, 0.5, 0.1, 0.99);
+            let precondition = spec.relaxer == Relaxer::FireMass;
             let mut v = vec![[0.0f64; 3]; sys.poses.len()];
-            // Time unit: unit mass per q; a contact of stiffness K oscillates with
-            // period 2π / √K, K ≤ 1.5 k √δ per contact. Start and cap dt from that
-            // (`dt_factor`).
+            // Plain FIRE: unit mass per q; a contact of stiffness K oscillates with
+            // period 2π / √K, K ≤ 1.5 k √δ per contact, so dt is capped from the
+            // stiffest (`dt_factor` of 1 / √(12 K)). With masses (see [`masses`]) the
+            // bound is √2 whatever the contacts, and `dt_factor` is the cap itself.
             let stiff = |f: &Forces| {
                 let depth = f.max_depth.max(1e-3 * spec.max_move);
                 1.5 * k * depth.sqrt() * 6.0 * 2.0
             };
-            let mut dt_max = spec.dt_factor / stiff(&f).sqrt();
+            let cap = |f: &Forces| {
+                if precondition {
+                    spec.dt_factor
+                } else {
+                    spec.dt_factor / stiff(f).sqrt()
+                }
+            };
+            let weigh = |net: &Net, poses: &[Pose]| {
+                if precondition {
+                    masses(net, poses, &g, &turns, k)
+                } else {
+                    vec![1.0; poses.len()]
+                }
+            };
+            let mut m = weigh(&net, &sys.poses);
+            let mut dt_max = cap(&f);
             let mut dt = 0.1 * dt_max;
             let mut alpha = alpha0;
             let mut positive = 0u32;
@@ -432,20 +497,23 @@ pub fn relax_from(
                     .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
                     .sum();
                 if p > 0.0 {
+                    // Mixing in mass-weighted coordinates (y = √m z): |v_y| and |F_y|.
                     let vn = v
                         .iter()
-                        .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                        .zip(&m)
+                        .map(|(a, m)| m * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]))
                         .sum::<f64>()
                         .sqrt();
                     let fnorm = fg
                         .iter()
-                        .map(|a| a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+                        .zip(&m)
+                        .map(|(a, m)| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / m)
                         .sum::<f64>()
                         .sqrt();
                     if fnorm > 0.0 {
-                        for (a, b) in v.iter_mut().zip(&fg) {
+                        for ((a, b), m) in v.iter_mut().zip(&fg).zip(&m) {
                             for d in 0..3 {
-                                a[d] = (1.0 - alpha) * a[d] + alpha * vn * b[d] / fnorm;
+                                a[d] = (1.0 - alpha) * a[d] + alpha * vn * (b[d] / m) / fnorm;
                             }
                         }
                     }
@@ -460,10 +528,10 @@ pub fn relax_from(
                     alpha = alpha0;
                     positive = 0;
                 }
-                // semi-implicit Euler: v += dt F, then move (capped)
-                for (a, b) in v.iter_mut().zip(&fg) {
+                // semi-implicit Euler: v += dt F / m, then move (capped)
+                for ((a, b), m) in v.iter_mut().zip(&fg).zip(&m) {
                     for d in 0..3 {
-                        a[d] += dt * b[d];
+                        a[d] += dt * (b[d] / m);
                     }
                 }
                 let speed = point_speed(&v, &g, &r);
@@ -475,8 +543,11 @@ pub fn relax_from(
                 nc = nc2;
                 net = net2;
                 tan.accept(s2, &sys.poses);
-                // the stiffest contact sets how long a step may be
-                dt_max = spec.dt_factor / stiff(&f).sqrt();
+                // the stiffest contact (or each body's own) sets how long a step may be
+                if precondition {
+                    m = weigh(&net, &sys.poses);
+                }
+                dt_max = cap(&f);
                 dt = dt.min(dt_max);
                 steps += 1;
             }
@@ -569,7 +640,7 @@ mod tests {
         // 30 disks piled in a corner of a roomy box: deep overlaps, some coincident-ish
         let shapes = [Shape::disk(0.5).unwrap()];
         let species = vec![0u32; 30];
-        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
             let mut sys = System {
                 shapes: &shapes,
                 species: &species,
@@ -602,21 +673,28 @@ mod tests {
                 .collect();
             for (poses, side) in [(pile(), 12.0), (dense, 6.3)] {
                 let species: Vec<u32> = (0..poses.len() as u32).map(|k| k % 2).collect();
-                let mut sys = System {
+                let sys = System {
                     shapes: &shapes,
                     species: &species,
                     poses,
                     pbox: PeriodicBox::new(side, side).unwrap(),
                 };
-                let spec = RelaxSpec {
-                    dt_factor,
-                    rest_depth: 0.0,
-                    ..spec(Relaxer::Fire)
-                };
-                let out = relax(&mut sys, &spec).unwrap();
-                assert!(sys.poses.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
-                assert!(out.forces.energy.is_finite());
-                assert!(out.converged, "{dt_factor} {side}: {} steps", out.steps);
+                for relaxer in [Relaxer::Fire, Relaxer::FireMass] {
+                    let mut sys = sys.clone();
+                    let spec = RelaxSpec {
+                        dt_factor,
+                        rest_depth: 0.0,
+                        ..spec(relaxer)
+                    };
+                    let out = relax(&mut sys, &spec).unwrap();
+                    assert!(sys.poses.iter().all(|p| p.x.is_finite() && p.y.is_finite()));
+                    assert!(out.forces.energy.is_finite());
+                    assert!(
+                        out.converged,
+                        "{relaxer:?} {dt_factor} {side}: {} steps",
+                        out.steps
+                    );
+                }
             }
         }
     }
@@ -628,7 +706,7 @@ mod tests {
         // Crossing centre lines (turned and shifted) separate. The perfectly nested
         // pair (same orientation, shifted by half a thickness) does not yet: both
         // relaxers stall with the centre lines crossing at the tips (open, issue #5).
-        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
             for b in [Pose::new(3.3, 3.2, 1.3), Pose::new(3.6, 2.4, 2.5)] {
                 let mut sys = System {
                     shapes: &shapes,
@@ -658,7 +736,7 @@ mod tests {
             })
             .collect();
         let species: Vec<u32> = (0..36).map(|k| k % 2).collect();
-        for relaxer in [Relaxer::Overdamped, Relaxer::Fire] {
+        for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
             let mut sys = System {
                 shapes: &shapes,
                 species: &species,
@@ -723,5 +801,73 @@ mod tests {
             let e = relax(&mut sys, &spec).unwrap_err().to_string();
             assert!(e.contains("friction"), "{e}");
         }
+    }
+
+    #[test]
+    fn masses_bound_the_contact_stiffness_by_two() {
+        // The bound of `masses`: in mass-weighted q coordinates the contacts' normal
+        // stiffness Σ_c K_c b_c b_cᵀ has no eigenvalue above 2 (b_c = u_j − u_i, see
+        // `masses`). Checked on the contact network of a squeezed, disordered mixture
+        // of semicircles (lever arms, turning bodies) and disks (no turning).
+        let shapes = [
+            Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-3)).unwrap(),
+            Shape::disk(0.4).unwrap(),
+        ];
+        let species: Vec<u32> = (0..24).map(|k| (k % 3 == 0) as u32).collect();
+        let poses: Vec<Pose> = (0..24)
+            .map(|k| {
+                let j = (k * 7919 % 24) as f64 * 0.037;
+                Pose::new(
+                    1.1 * (k % 6) as f64 + j,
+                    1.3 * (k / 6) as f64 - j,
+                    0.7 * k as f64,
+                )
+            })
+            .collect();
+        let sys = System {
+            shapes: &shapes,
+            species: &species,
+            poses,
+            pbox: PeriodicBox::new(6.4, 5.0).unwrap(),
+        };
+        let net = sys.network().unwrap();
+        assert!(net.len() > 30, "{} contacts", net.len());
+        let (g, _) = body_scales(&sys);
+        let turns: Vec<bool> = disk_flags(sys.shapes, sys.species)
+            .into_iter()
+            .map(|disk| !disk)
+            .collect();
+        let k = 2.5;
+        let m = masses(&net, &sys.poses, &g, &turns, k);
+        let n = 3 * sys.poses.len();
+        let mut kq = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for c in &net {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let ai = [c.point[0] - sys.poses[i].x, c.point[1] - sys.poses[i].y];
+            let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+            let mut b = vec![0.0; n];
+            for (body, arm, sign) in [(i, ai, -1.0), (j, aj, 1.0)] {
+                let w = if turns[body] {
+                    (arm[0] * c.normal[1] - arm[1] * c.normal[0]) / g[body]
+                } else {
+                    0.0
+                };
+                b[3 * body] += sign * c.normal[0];
+                b[3 * body + 1] += sign * c.normal[1];
+                b[3 * body + 2] += sign * w;
+            }
+            let b = nalgebra::DVector::from_vec(b);
+            kq += 1.5 * k * c.depth.sqrt() * &b * b.transpose();
+        }
+        let s = nalgebra::DVector::from_iterator(n, (0..n).map(|r| 1.0 / m[r / 3].sqrt()));
+        let scaled =
+            nalgebra::DMatrix::from_diagonal(&s) * kq * nalgebra::DMatrix::from_diagonal(&s);
+        let top = scaled
+            .symmetric_eigenvalues()
+            .iter()
+            .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        assert!(top <= 2.0 + 1e-9, "largest eigenvalue {top}");
+        // and the bound is not loose by orders of magnitude (it is the right scale)
+        assert!(top > 0.5, "largest eigenvalue {top}");
     }
 }
