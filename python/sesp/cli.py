@@ -21,6 +21,7 @@ import numpy as np
 
 from . import __version__
 from .errors import SespError
+from .packing import RELAXERS
 
 DEMO_N = [0.5, 1, 2, 4, 8]
 DEMO_PSI = [0.0, math.pi / 2, math.pi, 3 * math.pi / 2]
@@ -340,7 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--phi-start", type=float, default=0.1)
     k.add_argument("--phi-step", type=float, default=0.02)
     k.add_argument("--precision", type=float, default=1e-3)
-    k.add_argument("--relaxer", choices=["fire", "fire-mass", "overdamped"], default="fire")
+    k.add_argument("--relaxer", choices=RELAXERS, default="fire")
     k.add_argument(
         "--rigidity",
         choices=["pebble", "matrix", "none"],

@@ -302,8 +302,9 @@ def pack(
             below this times the mean contact force.
         relaxer: ``"fire"`` (default: measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
-            whose time step is stable by construction; 1.3-1.5x faster than ``"fire"``
-            over three seeds of 256 disks and of 100 semicircles, docs/benchmarks.md) or
+            whose time step is stable by construction; on average 1.3x faster than
+            ``"fire"`` over three seeds of 256 disks and of 100 semicircles, though
+            slower on one of them, docs/benchmarks.md) or
             ``"overdamped"`` (velocity ∝ force; the energy never rises).
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).

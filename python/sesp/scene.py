@@ -27,7 +27,7 @@ import polars as pl
 
 from . import _sesp
 from .errors import ParameterError
-from .packing import MAX_FRICTION
+from .packing import MAX_FRICTION, RELAXERS
 from .shape import Shape
 
 if sys.version_info >= (3, 11):
@@ -240,8 +240,8 @@ class Scene:
             and self.stiffness > 0
         ):
             out.append(f"stiffness = {self.stiffness!r} must be finite and > 0")
-        if self.relaxer not in ("fire", "fire-mass", "overdamped"):
-            out.append(f"relaxer = {self.relaxer!r} must be 'fire', 'fire-mass' or 'overdamped'")
+        if self.relaxer not in RELAXERS:
+            out.append(f"relaxer = {self.relaxer!r} must be one of {RELAXERS}")
         if not (isinstance(self.replicas, int) and self.replicas >= 1):
             out.append(f"replicas = {self.replicas!r} must be an integer >= 1")
         if not (isinstance(self.seed, int) and 0 <= self.seed < 2**63):

@@ -316,14 +316,23 @@ pub struct Forces {
     pub max_depth: f64,
 }
 
+impl PairContact {
+    /// The arms from i's and j's origins to the contact point, j's origin taken at its
+    /// image near i (what torques and lever arms are computed from).
+    #[inline]
+    pub(crate) fn arms(&self, poses: &[Pose]) -> ([f64; 2], [f64; 2]) {
+        let pi = &poses[self.i as usize];
+        let ai = [self.point[0] - pi.x, self.point[1] - pi.y];
+        (ai, [ai[0] - self.branch[0], ai[1] - self.branch[1]])
+    }
+}
+
 impl Forces {
     /// Adds force `fj` on j at contact `c` (and −`fj` on i) with the torques it exerts
     /// about each origin and its virial; returns i's arm to the contact point.
     pub(crate) fn apply(&mut self, c: &PairContact, poses: &[Pose], fj: [f64; 2]) -> [f64; 2] {
         let (i, j) = (c.i as usize, c.j as usize);
-        // arms from each origin to the contact point (j's origin at its image near i)
-        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
-        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+        let (ai, aj) = c.arms(poses);
         self.force[j][0] += fj[0];
         self.force[j][1] += fj[1];
         self.force[i][0] -= fj[0];

@@ -541,7 +541,7 @@ pub fn resume(
             p.last.springs.clone(),
             (scale - 1.0) / scale,
         )?;
-        let r = row(
+        let mut r = row(
             &sys,
             &out,
             target,
@@ -600,7 +600,6 @@ pub fn resume(
             kept = multiple(target);
             p.frames.push(p.last.clone());
         }
-        let mut r = r;
         r.rejected_steps = std::mem::take(&mut p.rejected_steps);
         p.rows.push(r);
         if !checkpoint(&p) || !monitor.update(p.rows.len() as u64, 0, target) {

@@ -319,10 +319,8 @@ fn masses(net: &Net, poses: &[Pose], g: &[f64], turns: &[bool], k: f64) -> Vec<f
     for c in net {
         let kc = 1.5 * k * c.depth.sqrt();
         total += kc;
-        let (i, j) = (c.i as usize, c.j as usize);
-        let ai = [c.point[0] - poses[i].x, c.point[1] - poses[i].y];
-        let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
-        for (b, a) in [(i, ai), (j, aj)] {
+        let (ai, aj) = c.arms(poses);
+        for (b, a) in [(c.i as usize, ai), (c.j as usize, aj)] {
             let w = if turns[b] {
                 (a[0] * c.normal[1] - a[1] * c.normal[0]) / g[b]
             } else {
