@@ -268,30 +268,51 @@ fn contacts_by(
     let Some(f) = pair_frame(a, pa, b, pb, pbox, slack)? else {
         return Ok(Vec::new());
     };
+    // A relaxation asks for every listed pair at every step: the working lists are
+    // kept per thread instead of allocated per call (no call nests another).
+    SCRATCH.with(|cell| Ok(place(a, pa, b, &f, near, &mut cell.borrow_mut())))
+}
+
+/// Working lists of [`contacts_by`], kept per thread across calls.
+#[derive(Default)]
+struct Scratch {
+    best_j: Vec<(f64, u32)>,
+    best_i: Vec<(f64, u32)>,
+    closest: Vec<(u32, u32)>,
+    hits: Vec<((u32, u32), Hit)>,
+    ends: Vec<([f64; 2], [f64; 2])>,
+    parent: Vec<usize>,
+    first: Vec<usize>,
+    best: Vec<usize>,
+    placed: Vec<([f64; 2], [f64; 2])>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// The contacts of a and b in the frame `f` ([`contacts_by`] past the frame).
+fn place(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    f: &super::overlap::PairFrame,
+    near: Option<&[(u32, u32)]>,
+    w: &mut Scratch,
+) -> Vec<Contact> {
+    let slack = a.chord_error() + b.chord_error();
     let m = f.margin;
     let reach = m + slack;
-    // Most pairs inside the bounding circles do not touch; the early-exit overlap
-    // search is far cheaper than collecting closest partners.
-    let search = |early: bool, visit: &mut dyn FnMut(u32, u32, f64) -> bool| match near {
-        None => find_near(a.capsules(), b.capsules(), &f.rel, reach, early, visit),
-        Some(list) => find_near_among(a.capsules(), b.capsules(), &f.rel, reach, list, visit),
-    };
-    if !search(true, &mut |_, _, _| true) {
-        return Ok(Vec::new());
-    }
-    // Below this centre-line distance the closest-point direction is rounding noise.
-    let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
-    // ((i, j), (depth, point, normal) in a's frame), sorted by (i, j) below
-    let mut hits: Vec<((u32, u32), Hit)> = Vec::new();
-    // closest polyline points of each hit (a's frame), the seeds of the exact search
-    let mut ends: Vec<([f64; 2], [f64; 2])> = Vec::new();
     // Only the closest partner of each segment (in both directions) can be a contact's
     // deepest pair: a long nested pair has ~10⁴ segment pairs within the margin but
     // only ~10³ such closest pairs, and neighbouring ones merge into one contact below.
     let (na_seg, nb_seg) = (a.segments().len(), b.segments().len());
-    let mut best_j = vec![(f64::INFINITY, u32::MAX); na_seg];
-    let mut best_i = vec![(f64::INFINITY, u32::MAX); nb_seg];
-    search(false, &mut |i, j, d2| {
+    w.best_j.clear();
+    w.best_j.resize(na_seg, (f64::INFINITY, u32::MAX));
+    w.best_i.clear();
+    w.best_i.resize(nb_seg, (f64::INFINITY, u32::MAX));
+    let (best_j, best_i) = (&mut w.best_j, &mut w.best_i);
+    let mut keep = |i: u32, j: u32, d2: f64| {
         if d2 < best_j[i as usize].0 {
             best_j[i as usize] = (d2, j);
         }
@@ -299,23 +320,57 @@ fn contacts_by(
             best_i[j as usize] = (d2, i);
         }
         false
-    });
-    let mut closest: Vec<(u32, u32)> = best_j
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| b.1 != u32::MAX)
-        .map(|(i, b)| (i as u32, b.1))
-        .chain(
-            best_i
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| b.1 != u32::MAX)
-                .map(|(j, b)| (b.1, j as u32)),
-        )
-        .collect();
-    closest.sort_unstable();
-    closest.dedup();
-    for (i, j) in closest {
+    };
+    let touching = match near {
+        // Most pairs inside the bounding circles do not touch; the early-exit overlap
+        // search is far cheaper than collecting closest partners.
+        None => {
+            let any = find_near(
+                a.capsules(),
+                b.capsules(),
+                &f.rel,
+                reach,
+                true,
+                |_, _, _| true,
+            );
+            if any {
+                find_near(a.capsules(), b.capsules(), &f.rel, reach, false, &mut keep);
+            }
+            any
+        }
+        // A short list: one pass that collects, and finds nothing when nothing touches.
+        Some(list) => {
+            find_near_among(a.capsules(), b.capsules(), &f.rel, reach, list, &mut keep);
+            best_j.iter().any(|b| b.1 != u32::MAX)
+        }
+    };
+    if !touching {
+        return Vec::new();
+    }
+    // Below this centre-line distance the closest-point direction is rounding noise.
+    let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
+    w.closest.clear();
+    w.closest.extend(
+        w.best_j
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.1 != u32::MAX)
+            .map(|(i, b)| (i as u32, b.1)),
+    );
+    w.closest.extend(
+        w.best_i
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.1 != u32::MAX)
+            .map(|(j, b)| (b.1, j as u32)),
+    );
+    w.closest.sort_unstable();
+    w.closest.dedup();
+    // ((i, j), (depth, point, normal) in a's frame), in the (sorted) order of `closest`,
+    // with the closest polyline points of each (a's frame), the exact search's seeds
+    w.hits.clear();
+    w.ends.clear();
+    for &(i, j) in &w.closest {
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
         let d = dx.hypot(dy);
@@ -333,17 +388,15 @@ fn contacts_by(
             qa[0] + normal[0] * (ra - 0.5 * depth),
             qa[1] + normal[1] * (ra - 0.5 * depth),
         ];
-        hits.push(((i, j), (depth, p, normal)));
-        ends.push((qa, qb));
+        w.hits.push(((i, j), (depth, p, normal)));
+        w.ends.push((qa, qb));
     }
     // Group hits that are neighbours along both centre lines (union-find), over keys
     // sorted by (i, j) and indexed by i (no hash maps).
-    let mut order: Vec<usize> = (0..hits.len()).collect();
-    order.sort_unstable_by_key(|&k| hits[k].0);
-    let hits: Vec<((u32, u32), Hit)> = order.iter().map(|&k| hits[k]).collect();
-    let ends: Vec<([f64; 2], [f64; 2])> = order.iter().map(|&k| ends[k]).collect();
-    let keys: Vec<(u32, u32)> = hits.iter().map(|h| h.0).collect();
-    let mut parent: Vec<usize> = (0..keys.len()).collect();
+    let hits = &w.hits;
+    let parent = &mut w.parent;
+    parent.clear();
+    parent.extend(0..hits.len());
     fn root(p: &mut [usize], mut x: usize) -> usize {
         while p[x] != x {
             p[x] = p[p[x]];
@@ -351,7 +404,7 @@ fn contacts_by(
         }
         x
     }
-    let (na, nb) = (a.segments().len() as i64, b.segments().len() as i64);
+    let (na, nb) = (na_seg as i64, nb_seg as i64);
     let step = |s: u32, ds: i64, n: i64, closed: bool| -> Option<u32> {
         let t = s as i64 + ds;
         if closed {
@@ -365,28 +418,30 @@ fn contacts_by(
     // Keys are sorted by i: `first[i]..first[i + 1]` are the hits of a's segment i (a
     // few each), so the neighbours of a hit are found by scanning five short runs
     // instead of 25 binary searches over all hits.
-    let mut first = vec![0usize; na as usize + 1];
-    for &(i, _) in &keys {
+    let first = &mut w.first;
+    first.clear();
+    first.resize(na_seg + 1, 0);
+    for &((i, _), _) in hits {
         first[i as usize + 1] += 1;
     }
-    for k in 0..na as usize {
+    for k in 0..na_seg {
         first[k + 1] += first[k];
     }
     let near_j = |j: u32, j2: u32| -> bool {
         let d = (j2 as i64 - j as i64).abs();
         d <= 2 || (b.is_closed() && nb - d <= 2)
     };
-    for (n, &(i, j)) in keys.iter().enumerate() {
+    for (n, &((i, j), _)) in hits.iter().enumerate() {
         // closest partners of neighbouring segments can skip one index
         for di in -2..=2 {
             let Some(i2) = step(i, di, na, a.is_closed()) else {
                 continue;
             };
             let run = first[i2 as usize]..first[i2 as usize + 1];
-            for (n2, &(_, j2)) in keys[run.clone()].iter().enumerate() {
+            for (n2, &((_, j2), _)) in hits[run.clone()].iter().enumerate() {
                 let n2 = run.start + n2;
                 if n2 != n && near_j(j, j2) {
-                    let (r1, r2) = (root(&mut parent, n), root(&mut parent, n2));
+                    let (r1, r2) = (root(parent, n), root(parent, n2));
                     if r1 != r2 {
                         parent[r1.max(r2)] = r1.min(r2);
                     }
@@ -394,27 +449,30 @@ fn contacts_by(
             }
         }
     }
-    // deepest hit of each group, groups in order of their first key
-    let mut best = vec![usize::MAX; keys.len()];
-    for n in 0..keys.len() {
-        let r = root(&mut parent, n);
+    // deepest hit of each group, groups in order of their deepest hit
+    let best = &mut w.best;
+    best.clear();
+    best.resize(hits.len(), usize::MAX);
+    for n in 0..hits.len() {
+        let r = root(parent, n);
         if best[r] == usize::MAX || hits[n].1 .0 > hits[best[r]].1 .0 {
             best[r] = n;
         }
     }
-    let mut reps: Vec<usize> = best.into_iter().filter(|&n| n != usize::MAX).collect();
-    reps.sort_unstable();
+    best.retain(|&n| n != usize::MAX);
+    best.sort_unstable();
     let (s, c) = pa.angle.sin_cos();
     let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
     let exact = a.chart().is_some() || b.chart().is_some();
-    let mut placed: Vec<([f64; 2], [f64; 2])> = Vec::new();
-    let mut out = Vec::with_capacity(reps.len());
-    for n in reps {
-        let (i, j) = keys[n];
+    let placed = &mut w.placed;
+    placed.clear();
+    let mut out = Vec::with_capacity(best.len());
+    for &n in best.iter() {
+        let (i, j) = hits[n].0;
         let (mut depth, mut p, mut normal) = hits[n].1;
         let crossed = depth >= m;
         if exact && !crossed {
-            if let Some((qa, qb)) = on_curves(a, b, &f.iso, (i as usize, j as usize), ends[n]) {
+            if let Some((qa, qb)) = on_curves(a, b, &f.iso, (i as usize, j as usize), w.ends[n]) {
                 // two groups can settle on one local minimum
                 let same = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).hypot(u[1] - v[1]) < 1e-9;
                 if placed.iter().any(|&(x, y)| same(x, qa) && same(y, qb)) {
@@ -446,7 +504,7 @@ fn contacts_by(
             segment_b: j as usize,
         });
     }
-    Ok(out)
+    out
 }
 
 /// For crossing centre-line segments: the shortest translation of b's segment that

@@ -251,8 +251,12 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
     };
     let scale = [(hi[0] - lo[0]).max(1e-300), (hi[1] - lo[1]).max(1e-300)];
     let mut converged = false;
+    // The jets at x when already evaluated (a full step's trial): the points the
+    // objective takes are the jets' own, bit for bit, so a trial's jets serve the next
+    // iteration and one evaluation per side per iteration is the common case.
+    let mut at_x: Option<(Jet, Jet)> = None;
     for _ in 0..80 {
-        let (ja, jb) = (a.eval(x[0]), b.eval(x[1]));
+        let (ja, jb) = at_x.take().unwrap_or_else(|| (a.eval(x[0]), b.eval(x[1])));
         let r = [ja.p[0] - jb.p[0], ja.p[1] - jb.p[1]];
         let g = [dot(r, ja.d1), -dot(r, jb.d1)];
         let h = [
@@ -288,6 +292,7 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
                     };
             }
             (false, false) => {
+                at_x = Some((ja, jb));
                 converged = true;
                 break;
             }
@@ -314,9 +319,19 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
         let mut step = 1.0;
         let mut next = x;
         let mut moved = false;
-        for _ in 0..40 {
+        for tries in 0..40 {
             next = [0, 1].map(|k| (x[k] + step * dx[k]).clamp(lo[k], hi[k]));
-            if obj(&next) <= f0 {
+            let f1 = if tries == 0 {
+                // the full step usually holds: evaluate its jets, not just its points
+                let jets = (a.eval(next[0]), b.eval(next[1]));
+                let d = [jets.0.p[0] - jets.1.p[0], jets.0.p[1] - jets.1.p[1]];
+                at_x = Some(jets);
+                0.5 * dot(d, d)
+            } else {
+                at_x = None;
+                obj(&next)
+            };
+            if f1 <= f0 {
                 moved = true;
                 break;
             }
@@ -326,6 +341,7 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
             .map(|k| (next[k] - x[k]).abs() / scale[k])
             .fold(0.0, f64::max);
         if !moved || change < 1e-15 {
+            at_x = None; // evaluated at `next`, which is not taken
             converged = true;
             break;
         }
@@ -338,7 +354,10 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
     if !converged || a.at_cut(x[0]) || b.at_cut(x[1]) {
         return None;
     }
-    let (pa, pb) = (a.point(x[0]), b.point(x[1]));
+    let (pa, pb) = match at_x {
+        Some((ja, jb)) => (ja.p, jb.p),
+        None => (a.point(x[0]), b.point(x[1])),
+    };
     if pa.iter().chain(&pb).all(|v| v.is_finite()) {
         Some((pa, pb))
     } else {
