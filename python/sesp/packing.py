@@ -92,8 +92,9 @@ class PackingRun:
             seconds, converged, jammed, stalled, rigid_fraction, spans, floppy_modes,
             sliding_fraction`` (``max_overlap`` in units of the thinnest thickness;
             ``rejected_steps``: relaxation steps of the bisection trials found crossing
-            and reverted since the row before, so ``steps + rejected_steps`` is all the
-            work behind a row; ``stalled``: the
+            and discarded since the row before, so ``steps + rejected_steps`` is all
+            the work behind a row; a transition's row is the trial that first found it
+            crossing, kept until the bisection narrowed its bracket; ``stalled``: the
             relaxation stopped at a kinked energy minimum, see ``stall_window``;
             ``rigid_fraction`` the largest rigid cluster's share of all bodies;
             ``sliding_fraction`` the share of contacts at the Coulomb limit, NaN

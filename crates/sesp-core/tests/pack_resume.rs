@@ -60,6 +60,9 @@ fn timeless(mut p: Packing) -> Packing {
     for r in &mut p.rows {
         r.seconds = 0.0;
     }
+    if let Some(t) = &mut p.top {
+        t.row.seconds = 0.0;
+    }
     p
 }
 

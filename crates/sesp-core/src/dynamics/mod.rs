@@ -12,5 +12,7 @@ pub mod relax;
 
 pub use forces::{hertz, Forces, PairContact, PairList, System};
 pub use friction::Spring;
-pub use pack::{finished, pack, rattlers, resume, start, Frame, PackSpec, Packing, Row, Until};
+pub use pack::{
+    finished, pack, rattlers, resume, start, Crossing, Frame, PackSpec, Packing, Row, Until,
+};
 pub use relax::{relax, relax_from, RelaxOutcome, RelaxSpec, Relaxer, MAX_FRICTION};

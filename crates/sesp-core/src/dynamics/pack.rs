@@ -5,8 +5,11 @@
 //! relaxes to rest; every increment records a row. Two transitions are located by
 //! bisection of the increment down to `precision` (a crossing trial is reverted to the
 //! last accepted state and Δφ halves; inside such a bracket an accepted trial halves Δφ
-//! too, so no φ found crossing is relaxed again), so they are found to that precision
-//! without fine steps everywhere:
+//! too), so they are found to that precision without fine steps everywhere. A trial
+//! found crossing by an increment of at most 2 × `precision` is kept ([`Crossing`]):
+//! if the probe half-way to it does not cross, that state is the transition's, and
+//! it is not relaxed a second time from the probe (near a transition a relaxation
+//! is slowest):
 //!
 //! - RLP: the first relaxed state whose largest rigid cluster (pebble game on the
 //!   contact network, [`crate::rigidity::analyse`]) wraps the periodic box. Each row
@@ -101,8 +104,9 @@ pub struct Row {
     pub max_overlap: f64,
     /// Relaxation steps.
     pub steps: u64,
-    /// Relaxation steps of the trials rejected since the previous row (bisection
-    /// trials found crossing and reverted): with `steps`, the whole work of the row.
+    /// Relaxation steps of the trials discarded since the previous row (bisection
+    /// trials found crossing, reverted and not kept as the transition's state): with
+    /// `steps`, the whole work of the row.
     pub rejected_steps: u64,
     /// Whether the relaxation met the rest criterion (or stalled).
     pub converged: bool,
@@ -159,21 +163,39 @@ pub struct Packing {
     /// pair of bodies (too few bodies for that density).
     pub box_limited: bool,
     /// The increment the next trial uses (halved near a transition): with `last`,
-    /// `bracket` and the transitions found, all a [`resume`] needs.
+    /// the bracket and the transitions found, all a [`resume`] needs.
     pub step: f64,
     /// The φ of the last trial found crossing while a transition is being bisected
     /// (infinite when none): the upper end of the bracket.
     pub bracket: f64,
     /// The increment right after that trial was rejected (half the one that found it).
     pub bracket_step: f64,
+    /// That trial's state, when its increment was at most 2 × `precision`.
+    pub top: Option<Crossing>,
     /// Steps of the rejected trials not yet counted in a row.
     pub rejected_steps: u64,
+}
+
+/// A bisection trial found crossing by an increment of at most 2 × `precision`, with
+/// its row. The increment then halves to at most `precision` and stops halving: if
+/// the probe half-way does not cross, the next trial would be this φ again, relaxed
+/// from the probe, and this state (compressed by twice that last increment) is taken
+/// instead. Its relaxation, just past a transition, is among a run's slowest: a third
+/// of all steps of 500 semicircles to the onset (docs/benchmarks.md). A trial found
+/// crossing by a larger increment is not kept: a jump that large can jam a state that
+/// slower compression does not (then the bracket is dropped, as below).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Crossing {
+    /// The relaxed state.
+    pub frame: Frame,
+    /// Its row (its relaxation's steps are counted here, not in `rejected_steps`).
+    pub row: Row,
 }
 
 /// First bytes of a serialised [`Packing`]: the format is postcard's encoding of these
 /// structs, which changes with them, so a checkpoint is read only by the version
 /// that wrote it.
-const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 3\n");
+const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 4\n");
 
 impl Packing {
     /// The run as bytes (f64 bit for bit), for checkpoints: [`Packing::from_bytes`]
@@ -462,6 +484,7 @@ pub fn start(
         step: spec.phi_step,
         bracket: f64::INFINITY,
         bracket_step: spec.phi_step,
+        top: None,
         rejected_steps: 0,
     })
 }
@@ -527,37 +550,65 @@ pub fn resume(
             p.box_limited = true;
             break;
         }
-        sys.pbox = next;
-        sys.poses = p
-            .last
-            .poses
-            .iter()
-            .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
-            .collect();
-        let t = Instant::now();
-        let out = relax_from(
-            &mut sys,
-            &prep.relax,
-            p.last.springs.clone(),
-            (scale - 1.0) / scale,
-        )?;
-        let mut r = row(
-            &sys,
-            &out,
-            target,
-            spec,
-            prep.thin,
-            t.elapsed().as_secs_f64(),
-        )?;
+        // The kept trial is the next only after an uncrossed probe half-way to it.
+        let reuse = p.top.take_if(|t| target >= t.frame.phi - 1e-12);
+        let (trial, mut r) = match reuse {
+            Some(Crossing { frame, row }) => (frame, row),
+            None => {
+                sys.pbox = next;
+                sys.poses = p
+                    .last
+                    .poses
+                    .iter()
+                    .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
+                    .collect();
+                let t = Instant::now();
+                let out = relax_from(
+                    &mut sys,
+                    &prep.relax,
+                    p.last.springs.clone(),
+                    (scale - 1.0) / scale,
+                )?;
+                let r = row(
+                    &sys,
+                    &out,
+                    target,
+                    spec,
+                    prep.thin,
+                    t.elapsed().as_secs_f64(),
+                )?;
+                let frame = Frame {
+                    poses: sys.poses.clone(),
+                    pbox: sys.pbox,
+                    phi: target,
+                    network: out.network,
+                    springs: out.springs,
+                };
+                (frame, r)
+            }
+        };
         let too_deep = r.max_overlap > spec.rcp_overlap;
         let spanning = r.spans && r.converged && p.rlp.is_none();
         let jamming = r.jammed && p.onset.is_none();
         let crossing = spanning || jamming || too_deep;
+        if crossing {
+            // found below the kept trial: that one is replaced or no longer needed
+            if let Some(old) = p.top.take() {
+                p.rejected_steps += old.row.steps;
+            }
+        }
         if crossing && p.step > spec.precision {
-            p.step *= 0.5; // back to `last`, smaller increment
             p.bracket = target;
+            if p.step <= 2.0 * spec.precision {
+                p.top = Some(Crossing {
+                    frame: trial,
+                    row: r,
+                });
+            } else {
+                p.rejected_steps += r.steps;
+            }
+            p.step *= 0.5; // back to `last`, smaller increment
             p.bracket_step = p.step;
-            p.rejected_steps += out.steps;
             continue;
         }
         if !crossing && p.bracket.is_finite() {
@@ -579,13 +630,7 @@ pub fn resume(
             p.rcp = Some(p.last.clone());
             break;
         }
-        p.last = Frame {
-            poses: sys.poses.clone(),
-            pbox: sys.pbox,
-            phi: target,
-            network: out.network,
-            springs: out.springs,
-        };
+        p.last = trial;
         if jamming {
             p.onset = Some(p.last.clone());
             p.step = spec.phi_step;

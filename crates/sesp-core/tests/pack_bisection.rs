@@ -1,0 +1,132 @@
+//! The bisection keeps a trial found crossing by an increment of at most 2 × precision;
+//! when the probe half-way to it does not cross, that trial is the transition's state
+//! (its row, its frame) instead of the same φ relaxed again from the probe, and a run
+//! stopped while it is kept resumes to the uninterrupted run.
+
+use sesp_core::dynamics::{resume, start, PackSpec, Packing, RelaxSpec, Relaxer, Until};
+use sesp_core::geometry::{PeriodicBox, Pose, Shape};
+use sesp_core::sampling::streams::Unwatched;
+use sesp_core::sampling::{rsa, RsaSpec};
+
+fn spec() -> PackSpec {
+    PackSpec {
+        relax: RelaxSpec {
+            stiffness: 1.0,
+            tolerance: 1e-4,
+            max_steps: 200_000,
+            max_move: 0.025,
+            rest_depth: 5e-10,
+            rest_pressure: 1e-9,
+            dt_factor: 1.0,
+            stall_window: 2000,
+            relaxer: Relaxer::Fire,
+            friction: 0.0,
+        },
+        phi_step: 0.04,
+        precision: 2e-3,
+        onset_pressure: 1e-7,
+        rcp_overlap: 0.05,
+        phi_max: 0.95,
+        search_tolerance: 1e-3,
+        rigidity: true,
+        matrix_tol: None,
+        frame_every: 0.0,
+        until: Until::Rcp,
+    }
+}
+
+/// 30 bidisperse disks (1 : 1.4) dispersed at φ = 0.5.
+fn system(seed: u64) -> (Vec<Shape>, Vec<u32>, Vec<Pose>, PeriodicBox) {
+    let shapes = vec![Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+    let area = 15.0 * (shapes[0].area() + shapes[1].area());
+    let side = (area / 0.5).sqrt();
+    let pbox = PeriodicBox::new(side, side).unwrap();
+    let r = rsa(
+        &shapes,
+        &pbox,
+        &RsaSpec {
+            target_fraction: None,
+            max_failures: 1_000_000,
+            max_attempts: None,
+            seed,
+            counts: Some(vec![15, 15]),
+        },
+        &mut Unwatched,
+    )
+    .unwrap();
+    (shapes, r.species, r.poses, pbox)
+}
+
+/// The run, with the checkpoints at which a crossing trial was kept.
+fn run(seed: u64) -> (Packing, Vec<Packing>) {
+    let (shapes, species, poses, pbox) = system(seed);
+    let spec = spec();
+    let first = start(&shapes, &species, poses, pbox, &spec).unwrap();
+    let mut kept = Vec::new();
+    let full = resume(&shapes, &species, first, &spec, &mut Unwatched, &mut |p| {
+        if p.top.is_some() {
+            kept.push(p.clone());
+        }
+        true
+    })
+    .unwrap();
+    (full, kept)
+}
+
+/// The run without its wall times.
+fn timeless(mut p: Packing) -> Packing {
+    for r in &mut p.rows {
+        r.seconds = 0.0;
+    }
+    if let Some(t) = &mut p.top {
+        t.row.seconds = 0.0;
+    }
+    p
+}
+
+/// Seed 1 keeps one trial (the RLP and onset bracket of 30 disks); seeds 0, 2, 3 keep
+/// none: their last probes crossed themselves.
+const SEED: u64 = 1;
+
+#[test]
+fn a_kept_crossing_becomes_the_transitions_row_and_frame() {
+    let (full, kept) = run(SEED);
+    assert!(!kept.is_empty(), "no trial was kept");
+    for k in kept {
+        let top = k.top.as_ref().unwrap();
+        let n = k.rows.len();
+        match full.rows.get(n) {
+            // the kept trial went too deep: RCP is the probe, the last accepted state
+            None => assert_eq!(full.rcp.as_ref(), Some(&k.last)),
+            Some(next) => {
+                // the same relaxation, not the same φ relaxed again from the probe
+                assert_eq!(next.phi, top.frame.phi);
+                assert_eq!(next.steps, top.row.steps);
+                assert_eq!(next.pressure.to_bits(), top.row.pressure.to_bits());
+                let frames = [&full.onset, &full.rlp];
+                assert!(frames.iter().any(|f| f.as_ref() == Some(&top.frame)));
+            }
+        }
+    }
+}
+
+#[test]
+fn a_run_stopped_while_a_crossing_is_kept_resumes_exactly() {
+    let (full, kept) = run(SEED);
+    let (shapes, species, poses, pbox) = system(SEED);
+    let spec = spec();
+    for k in kept {
+        let stop = k.rows.len() as u64;
+        let mut until = |done: u64, _: u64, _: f64| done < stop;
+        let first = start(&shapes, &species, poses.clone(), pbox, &spec).unwrap();
+        let part = resume(&shapes, &species, first, &spec, &mut until, &mut |_| true).unwrap();
+        assert!(part.interrupted && part.top.is_some());
+        let read = Packing::from_bytes(&part.to_bytes()).unwrap();
+        assert_eq!(read, part);
+        let done = resume(&shapes, &species, read, &spec, &mut Unwatched, &mut |_| {
+            true
+        })
+        .unwrap();
+        assert_eq!(timeless(done), timeless(full.clone()));
+    }
+}
