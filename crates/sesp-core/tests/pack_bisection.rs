@@ -3,58 +3,26 @@
 //! (its row, its frame) instead of the same φ relaxed again from the probe, and a run
 //! stopped while it is kept resumes to the uninterrupted run.
 
-use sesp_core::dynamics::{resume, start, PackSpec, Packing, RelaxSpec, Relaxer, Until};
+mod common;
+
+use common::timeless;
+use sesp_core::dynamics::{resume, start, PackSpec, Packing};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
-use sesp_core::sampling::{rsa, RsaSpec};
 
+/// The shared settings with increments of 0.04, the relaxation's unjammed early stop
+/// as `pack` sets it, and no frames.
 fn spec() -> PackSpec {
-    PackSpec {
-        relax: RelaxSpec {
-            stiffness: 1.0,
-            tolerance: 1e-4,
-            max_steps: 200_000,
-            max_move: 0.025,
-            rest_depth: 5e-10,
-            rest_pressure: 1e-9,
-            dt_factor: 1.0,
-            stall_window: 2000,
-            relaxer: Relaxer::Fire,
-            friction: 0.0,
-        },
-        phi_step: 0.04,
-        precision: 2e-3,
-        onset_pressure: 1e-7,
-        rcp_overlap: 0.05,
-        phi_max: 0.95,
-        search_tolerance: 1e-3,
-        rigidity: true,
-        matrix_tol: None,
-        frame_every: 0.0,
-        until: Until::Rcp,
-    }
+    let mut s = common::spec();
+    s.relax.rest_pressure = 1e-9;
+    s.phi_step = 0.04;
+    s.frame_every = 0.0;
+    s
 }
 
 /// 30 bidisperse disks (1 : 1.4) dispersed at φ = 0.5.
 fn system(seed: u64) -> (Vec<Shape>, Vec<u32>, Vec<Pose>, PeriodicBox) {
-    let shapes = vec![Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
-    let area = 15.0 * (shapes[0].area() + shapes[1].area());
-    let side = (area / 0.5).sqrt();
-    let pbox = PeriodicBox::new(side, side).unwrap();
-    let r = rsa(
-        &shapes,
-        &pbox,
-        &RsaSpec {
-            target_fraction: None,
-            max_failures: 1_000_000,
-            max_attempts: None,
-            seed,
-            counts: Some(vec![15, 15]),
-        },
-        &mut Unwatched,
-    )
-    .unwrap();
-    (shapes, r.species, r.poses, pbox)
+    common::disks(15, 0.5, seed)
 }
 
 /// The run, with the checkpoints at which a crossing trial was kept.
@@ -71,17 +39,6 @@ fn run(seed: u64) -> (Packing, Vec<Packing>) {
     })
     .unwrap();
     (full, kept)
-}
-
-/// The run without its wall times.
-fn timeless(mut p: Packing) -> Packing {
-    for r in &mut p.rows {
-        r.seconds = 0.0;
-    }
-    if let Some(t) = &mut p.top {
-        t.row.seconds = 0.0;
-    }
-    p
 }
 
 /// Seed 1 keeps one trial (the RLP and onset bracket of 30 disks); seeds 0, 2, 3 keep

@@ -1,69 +1,16 @@
 //! A compression stopped after any increment, written to bytes, read back and resumed
 //! gives the uninterrupted run (wall times aside): the checkpoint holds all its state.
 
-use sesp_core::dynamics::{pack, resume, PackSpec, Packing, RelaxSpec, Relaxer, Until};
+mod common;
+
+use common::{spec, timeless};
+use sesp_core::dynamics::{pack, resume, PackSpec, Packing, Until};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
-use sesp_core::sampling::{rsa, RsaSpec};
-
-fn spec() -> PackSpec {
-    PackSpec {
-        relax: RelaxSpec {
-            stiffness: 1.0,
-            tolerance: 1e-4,
-            max_steps: 200_000,
-            max_move: 0.025,
-            rest_depth: 5e-10,
-            rest_pressure: 0.0,
-            dt_factor: 1.0,
-            stall_window: 2000,
-            relaxer: Relaxer::Fire,
-            friction: 0.0,
-        },
-        phi_step: 0.05,
-        precision: 2e-3,
-        onset_pressure: 1e-7,
-        rcp_overlap: 0.05,
-        phi_max: 0.95,
-        search_tolerance: 1e-3,
-        rigidity: true,
-        matrix_tol: None,
-        frame_every: 0.1,
-        until: Until::Rcp,
-    }
-}
 
 /// 24 bidisperse disks (1 : 1.4) dispersed at φ = 0.4.
 fn start() -> (Vec<Shape>, Vec<u32>, Vec<Pose>, PeriodicBox) {
-    let shapes = vec![Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
-    let area = 12.0 * (shapes[0].area() + shapes[1].area());
-    let side = (area / 0.4).sqrt();
-    let pbox = PeriodicBox::new(side, side).unwrap();
-    let r = rsa(
-        &shapes,
-        &pbox,
-        &RsaSpec {
-            target_fraction: None,
-            max_failures: 1_000_000,
-            max_attempts: None,
-            seed: 3,
-            counts: Some(vec![12, 12]),
-        },
-        &mut Unwatched,
-    )
-    .unwrap();
-    (shapes, r.species, r.poses, pbox)
-}
-
-/// The run without its wall times.
-fn timeless(mut p: Packing) -> Packing {
-    for r in &mut p.rows {
-        r.seconds = 0.0;
-    }
-    if let Some(t) = &mut p.top {
-        t.row.seconds = 0.0;
-    }
-    p
+    common::disks(12, 0.4, 3)
 }
 
 #[test]
