@@ -60,6 +60,23 @@ def best_of(fn, repeat=5):
     return min(times)
 
 
+#: poses placed at a time for shapely: every placed polygon is a full copy (1 100-3 100
+#: vertices here), so 200 000 of the n = 2 ring at once hold ~10 GB of coordinates, and
+#: the script stopped there without a message (likely out of memory)
+CHUNK = 20_000
+
+
+def shapely_time(ga, gb0, poses) -> float:
+    """Seconds for shapely's prepared ``intersects`` of ``ga`` with ``gb0`` at every pose,
+    in chunks of :data:`CHUNK` placed polygons (best of 3 per chunk, summed)."""
+    total = 0.0
+    for k in range(0, len(poses), CHUNK):
+        gb = placed_many(gb0, poses[k : k + CHUNK])
+        total += best_of(lambda gb=gb: shapely.intersects(ga, gb), repeat=3)
+        del gb
+    return total
+
+
 def one_core() -> None:
     """Pins this process to one core: unpinned, the single rayon worker and the waiting
     caller wander between the two cores and one-thread timings varied by up to 50 %
@@ -118,8 +135,7 @@ def main() -> None:
         poses = near_contact(s, args.pairs, rng)
         ga = shapely_shape(s)
         shapely.prepare(ga)
-        gb = placed_many(shapely_shape(s), poses)
-        t_sh = best_of(lambda ga=ga, gb=gb: shapely.intersects(ga, gb), repeat=3) / args.pairs
+        t_sh = shapely_time(ga, shapely_shape(s), poses) / args.pairs
         t1, t2 = per[(float(n), float(psi), 1)], per[(float(n), float(psi), 2)]
         print(
             f"| {n:g} | {psi / math.pi:g}π | {t1 * 1e6:.3f} | {t2 * 1e6:.3f} | {t1 / t2:.2f}x | "
