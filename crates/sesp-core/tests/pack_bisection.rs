@@ -10,11 +10,10 @@ use sesp_core::dynamics::{resume, start, PackSpec, Packing};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
 
-/// The shared settings with increments of 0.04, the relaxation's unjammed early stop
-/// as `pack` sets it, and no frames.
+/// The shared settings with increments of 0.04 and no frames. (The relaxation's
+/// unjammed early stop, 1 % of `onset_pressure`, the compression sets itself.)
 fn spec() -> PackSpec {
     let mut s = common::spec();
-    s.relax.rest_pressure = 1e-9;
     s.phi_step = 0.04;
     s.frame_every = 0.0;
     s
