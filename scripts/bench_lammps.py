@@ -3,7 +3,8 @@ the jamming onset (P / k > 1e-7 at rest), by ``sesp.pack`` (FIRE, the default; a
 overdamped, the relaxation LAMMPS runs) and by the script ``sesp.lammps`` writes (rigid
 disc chains, viscous damping, bisection by decompression). Both single-threaded, in
 the same run. Prints one row per case and seed: onset φ and seconds of each, and the
-time ratio LAMMPS / sesp.
+time ratio LAMMPS / sesp. With ``--budget S`` LAMMPS is stopped after S seconds; the
+row then gives the states it had relaxed and the ratio as a lower bound (≥).
 
     RAYON_NUM_THREADS=1 python scripts/bench_lammps.py [--quick] [--out table.parquet]
 """
@@ -32,7 +33,7 @@ CASES = {
 PROTOCOL = {"phi_step": 0.02, "precision": 1e-3, "onset_pressure": 1e-7}
 
 
-def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int) -> dict:
+def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int, budget) -> dict:
     row: dict = {"case": name, "seed": seed, "spacing": spacing, "max_steps": max_steps}
     # overdamped relaxation of semicircles costs ~65x FIRE (docs/accuracy.md): disks only
     for relaxer in ("fire", "overdamped") if len(shapes) > 1 else ("fire",):
@@ -52,12 +53,17 @@ def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int) ->
         row[f"sesp_{relaxer}_onset"] = run.onset
     with tempfile.TemporaryDirectory() as d:
         meta = lammps.write_lammps(d, run.frames["start"], spacing, max_steps=max_steps, **PROTOCOL)
-        got = lammps.run(d)
+        got = lammps.run(d, budget=budget)
+    cap = meta["protocol"]["max_steps"]
+    done = got.table.filter(pl.col("steps") < cap) if len(got.table) else got.table
     row |= {
         "lammps_s": got.seconds,
         "lammps_onset": got.onset,
+        "lammps_stopped": got.stopped,
         "lammps_states": len(got.table),
-        "lammps_unrested": int((got.table["steps"] >= meta["protocol"]["max_steps"]).sum()),
+        "lammps_unrested": len(got.table) - len(done),
+        # the densest state LAMMPS relaxed to rest (before its budget ran out)
+        "lammps_phi_rested": float(done["phi"].max()) if len(done) else math.nan,
         "atoms": meta["atoms"],
         "chain_area_error": meta["area_error"][0],
     }
@@ -75,6 +81,9 @@ def main() -> None:
     ap.add_argument(
         "--max-steps", type=int, default=200_000, help="LAMMPS relaxation steps at most"
     )
+    ap.add_argument(
+        "--budget", type=float, default=None, help="stop LAMMPS after this many seconds"
+    )
     ap.add_argument("--out", default=None, help="Parquet file for the rows")
     a = ap.parse_args()
     print(
@@ -90,7 +99,7 @@ def main() -> None:
         for seed in range(1 if a.quick else a.seeds):
             spacings = (a.spacing or [0.5, 0.25]) if "semi" in name else [0.5]
             for spacing in spacings:
-                r = one(name, shapes, counts, seed, spacing, a.max_steps)
+                r = one(name, shapes, counts, seed, spacing, a.max_steps, a.budget)
                 rows.append(r)
                 od = r.get("sesp_overdamped_onset", math.nan)
                 print(
@@ -98,8 +107,15 @@ def main() -> None:
                     f" {r['sesp_fire_onset']:.4f} (overdamped {od:.4f}) LAMMPS"
                     f" {r['lammps_onset']:.4f}; seconds sesp {r['sesp_fire_s']:.2f}"
                     f" / {r.get('sesp_overdamped_s', math.nan):.2f}, LAMMPS {r['lammps_s']:.2f}"
-                    f" ({r['lammps_unrested']} of {r['lammps_states']} states cut at"
-                    f" max_steps); LAMMPS / sesp = {r['ratio_fire']:.1f} (FIRE),"
+                    f" ({r['lammps_unrested']} of {r['lammps_states']} states cut at max_steps"
+                    + (
+                        f", stopped at the budget, densest state at rest"
+                        f" φ = {r['lammps_phi_rested']:.4f}"
+                        if r["lammps_stopped"]
+                        else ""
+                    )
+                    + f"); LAMMPS / sesp {'≥' if r['lammps_stopped'] else '='}"
+                    f" {r['ratio_fire']:.1f} (FIRE),"
                     f" {r['ratio_overdamped']:.1f} (overdamped)",
                     flush=True,
                 )

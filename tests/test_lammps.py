@@ -135,6 +135,25 @@ def test_lammps_runs_semicircle_chains_to_an_onset(tmp_path):
     assert got.final.packing_fraction == pytest.approx(got.onset, abs=1e-9)
 
 
+def test_a_lammps_run_stopped_at_its_budget_returns_the_states_it_finished(tmp_path):
+    # 64 semicircle chains take minutes to their onset: stopped after 4 s, the run
+    # says so, has no onset or final state, and keeps the rows LAMMPS had written
+    from sesp.packing import start_configuration
+
+    start = start_configuration([SEMI], [64], 0, 0.1)
+    lammps.write_lammps(tmp_path, start, phi_step=0.02, precision=1e-3)
+    with pytest.raises(sesp.ParameterError, match="budget"):
+        lammps.run(tmp_path, budget=0.0)
+    got = lammps.run(tmp_path, budget=4.0)
+    assert got.stopped and math.isnan(got.onset) and got.final is None
+    assert 4.0 <= got.seconds < 10.0
+    assert "stopped at its budget" in repr(got)
+    # what was written is the first compression states, each 0.02 denser
+    phi = got.table["phi"].to_numpy()
+    assert len(phi) >= 1 and np.allclose(np.diff(phi), 0.02, atol=1e-9)
+    assert phi[0] == pytest.approx(start.packing_fraction + 0.02, abs=1e-9)
+
+
 def test_a_packing_scene_exports_its_start_and_knobs(tmp_path):
     from sesp.cli import main
     from sesp.packing import start_configuration

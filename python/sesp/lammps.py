@@ -431,17 +431,31 @@ class LammpsRun:
         onset: the jamming onset φ the bisection ended on (NaN if φ_max came first).
         seconds: LAMMPS's wall time.
         meta: what :file:`sesp.json` holds.
-        final: the last state as a :class:`Configuration` (:func:`read_final`).
-        rigid_error: the largest distance of a disc from its body's fitted place.
+        final: the last state as a :class:`Configuration` (:func:`read_final`); None
+            when the run was stopped at its budget.
+        rigid_error: the largest distance of a disc from its body's fitted place (NaN
+            when stopped).
+        stopped: whether LAMMPS was stopped at :func:`run`'s ``budget`` before its
+            bisection ended; ``table`` then holds the states it had finished.
     """
 
-    def __init__(self, table: pl.DataFrame, onset: float, seconds: float, meta: dict, final):
+    def __init__(
+        self,
+        table: pl.DataFrame,
+        onset: float,
+        seconds: float,
+        meta: dict,
+        final,
+        stopped: bool = False,
+    ):
         self.table, self.onset, self.seconds, self.meta = table, onset, seconds, meta
         self.final, self.rigid_error = final
+        self.stopped = stopped
 
     def __repr__(self) -> str:
         states = len(self.table)
-        return f"<LammpsRun onset φ = {self.onset:.4f}, {states} states, {self.seconds:.1f} s>"
+        end = "stopped at its budget" if self.stopped else f"onset φ = {self.onset:.4f}"
+        return f"<LammpsRun {end}, {states} states, {self.seconds:.1f} s>"
 
 
 def executable(lmp: str | Path | None = None) -> Path:
@@ -474,34 +488,61 @@ def _environment(exe: Path) -> dict:
     return env
 
 
-def run(directory: str | Path, lmp: str | Path | None = None, timeout: float | None = None):
+def read_rows(directory: str | Path) -> pl.DataFrame:
+    """The relaxed states a LAMMPS protocol has written so far to ``rows.txt``: ``phi``,
+    ``pressure`` (P / k), ``steps``, ``jammed`` (readable while LAMMPS runs)."""
+    table = pl.read_csv(
+        Path(directory) / "rows.txt", separator=" ", has_header=True, infer_schema_length=None
+    ).rename({"p": "pressure"})
+    return table.with_columns(pl.col("jammed").cast(pl.Boolean))
+
+
+def run(
+    directory: str | Path,
+    lmp: str | Path | None = None,
+    timeout: float | None = None,
+    budget: float | None = None,
+):
     """Runs the protocol :func:`write_lammps` wrote in ``directory`` with LAMMPS
     (:func:`executable`) and reads its rows and onset back as a :class:`LammpsRun`.
     LAMMPS from the PyPI wheel finds its MPI library in the environment's ``lib``, so
     that folder is put on ``LD_LIBRARY_PATH``. Raises RuntimeError with LAMMPS's last
-    error line if it fails."""
+    error line if it fails, and ``subprocess.TimeoutExpired`` after ``timeout`` seconds.
+    With ``budget`` (seconds) LAMMPS is stopped then instead, and the run comes back
+    ``stopped`` with the states it finished: a benchmark's lower bound on LAMMPS's time
+    when relaxing every state to rest takes longer than one wants to wait."""
     d = Path(directory)
     exe = executable(lmp)
     env = _environment(exe)
+    if budget is not None:
+        budget = _convert.positive("budget", budget)
     for f in ("rows.txt", "onset.txt"):
         (d / f).unlink(missing_ok=True)
     t0 = time.perf_counter()
-    res = subprocess.run(
-        [str(exe), "-in", "in.sesp", "-log", "log.lammps", "-screen", "none"],
-        cwd=d,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    stopped = False
+    try:
+        res = subprocess.run(
+            [str(exe), "-in", "in.sesp", "-log", "log.lammps", "-screen", "none"],
+            cwd=d,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=budget if budget is not None else timeout,
+        )
+    except subprocess.TimeoutExpired:
+        if budget is None:
+            raise
+        stopped = True
     seconds = time.perf_counter() - t0
+    meta = json.loads((d / "sesp.json").read_text())
+    if stopped:
+        table = read_rows(d) if (d / "rows.txt").exists() else pl.DataFrame()
+        return LammpsRun(table, math.nan, seconds, meta, (None, math.nan), stopped=True)
     if res.returncode != 0 or not (d / "onset.txt").exists():
         log = (d / "log.lammps").read_text() if (d / "log.lammps").exists() else res.stderr
         errors = [line for line in log.splitlines() if "ERROR" in line]
         raise RuntimeError(f"LAMMPS failed in {d}: {errors[-1] if errors else res.stderr[-500:]}")
-    table = pl.read_csv(d / "rows.txt", separator=" ", has_header=True).rename({"p": "pressure"})
-    table = table.with_columns(pl.col("jammed").cast(pl.Boolean))
-    meta = json.loads((d / "sesp.json").read_text())
+    table = read_rows(d)
     onset = float((d / "onset.txt").read_text())
     if not table["jammed"][-1]:
         onset = math.nan
