@@ -64,6 +64,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(HERE, "..", "docs"))
     args = ap.parse_args()
+    # made before the runs: a missing folder must not cost the runs' minutes at the end
+    os.makedirs(args.out, exist_ok=True)
     jobs = [(None, None, s, args.n) for s in range(args.seeds)]
     for knob, values in KNOBS.items():
         jobs += [(knob, v, s, args.n) for v in values for s in range(args.seeds)]

@@ -35,7 +35,7 @@ PROTOCOL = {"phi_step": 0.02, "precision": 1e-3, "onset_pressure": 1e-7}
 
 def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int, budget) -> dict:
     row: dict = {"case": name, "seed": seed, "spacing": spacing, "max_steps": max_steps}
-    # overdamped relaxation of semicircles costs ~65x FIRE (docs/accuracy.md): disks only
+    # overdamped relaxation of semicircles costs 40-65x FIRE (docs/accuracy_packing.md): disks only
     for relaxer in ("fire", "overdamped") if len(shapes) > 1 else ("fire",):
         t = time.perf_counter()
         # to the onset, LAMMPS's end state: nothing past it is simulated

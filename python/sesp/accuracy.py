@@ -302,7 +302,7 @@ def _pack_jobs(sc, kind: str) -> dict[str, list]:
     skip = {"search_tolerance"} if kind == "disks" else {"relaxer"}
     if not sc["overdamped"]:
         skip.add("relaxer")
-    # overdamped relaxation of semicircles is ~65x slower than FIRE (see
+    # overdamped relaxation of semicircles is ~40-65x slower than FIRE (see
     # docs/accuracy_packing.md): the relaxer is measured on disks only
     knobs = {k: v for k, v in PACK_KNOBS.items() if k not in skip}
     if sc["knob_values"] == 1:
