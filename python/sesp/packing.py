@@ -314,7 +314,10 @@ def pack(
         phi_max: stop here if RCP was not reached.
         search_tolerance: chord tolerance of the polylines that *find* contacts (SeSPs
             sampled finer are resampled to it for the run). Contacts are placed on the
-            exact curves, so it trades speed only; φ uses the given shapes' areas.
+            exact curves, so at 1e-3 (the default) and finer it trades speed only; at 1e-2
+            a coarse search can merge two contacts of a nested pair into one, relaxations
+            stall and jam early (docs/hard_cases.md, docs/accuracy_packing.md). φ uses
+            the given shapes' areas.
         dt_factor: FIRE's time-step cap in units of the stiffest contact's 1/√K (1.0 is
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
             For ``"fire-mass"`` the cap itself in its mass-weighted units, where every

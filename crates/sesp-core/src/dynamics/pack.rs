@@ -63,8 +63,10 @@ pub struct PackSpec {
     /// Stop here if RCP was not reached.
     pub phi_max: f64,
     /// Chord tolerance of the polylines that *search* contacts: SeSPs sampled finer are
-    /// resampled to this for the run. Contacts are placed on the exact curves, so this
-    /// sets speed, not forces (the packing fraction uses the given shapes' areas).
+    /// resampled to this for the run. Contacts are placed on the exact curves, so at
+    /// 1e-3 and finer this sets speed, not forces; a coarse search can merge two
+    /// contacts of a nested pair (docs/hard_cases.md). The packing fraction uses the
+    /// given shapes' areas.
     pub search_tolerance: f64,
     /// Whether to run the pebble game on every relaxed state and locate RLP (false:
     /// rows carry no rigidity, `rlp` stays None; the game is the costliest
