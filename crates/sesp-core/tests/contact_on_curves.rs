@@ -80,3 +80,62 @@ fn a_disk_on_a_superellipse_is_tolerance_independent() {
         assert!((g.1[0] - got[0].1[0]).abs() < 1e-9 && (g.1[1] - got[0].1[1]).abs() < 1e-9);
     }
 }
+
+#[test]
+fn a_near_conforming_stretch_is_one_contact_at_any_tolerance() {
+    // Two n = 4 rings pressed flank to flank over a long stretch. Sampled finely, the
+    // flanks' closest partners jump by more than the neighbour window, the stretch's
+    // segment pairs fall into five groups, and each was one contact (four of them the
+    // polyline's pairs, on the slope down to the fifth's minimum): five forces for one
+    // touch. The exact search now follows each part down to its minimum.
+    let pb = Pose::new(1.6589814044952864, 1.6616245183790928, 2.423591015664601);
+    let mut got = Vec::new();
+    for tol in [1e-2, 1e-3, 1e-5] {
+        let s = Shape::sesp(4.0, 0.0, 0.2, None, 1.0, Some(tol)).unwrap();
+        let c = contacts(&s, &Pose::new(0.0, 0.0, 0.0), &s, &pb, None).unwrap();
+        assert_eq!(c.len(), 1, "tolerance {tol}: {c:?}");
+        got.push((c[0].depth, c[0].normal));
+    }
+    for g in &got[1..] {
+        assert!((g.0 - got[0].0).abs() < 1e-9, "{got:?}");
+        assert!((g.1[0] - got[0].1[0]).abs() < 1e-8 && (g.1[1] - got[0].1[1]).abs() < 1e-8);
+    }
+}
+
+#[test]
+fn contact_counts_do_not_depend_on_the_sampling_of_cornered_arcs() {
+    // n = 8 half rings (t = 0.2) at random poses overlapping by less than 0.05: the
+    // number of contacts at tolerance 1e-3 must be the number at 1e-5. With split
+    // stretches it differed on 51 of 712 such pairs (the finer sampling split more).
+    use rand::{Rng, SeedableRng};
+    let coarse = Shape::sesp(8.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
+    let fine = Shape::sesp(8.0, PI, 0.2, None, 1.0, Some(1e-5)).unwrap();
+    let r = fine.bounding_radius();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut pairs, mut differ) = (0, Vec::new());
+    let origin = Pose::new(0.0, 0.0, 0.0);
+    while pairs < 400 {
+        let pb = Pose::new(
+            rng.random_range(-2.0 * r..2.0 * r),
+            rng.random_range(-2.0 * r..2.0 * r),
+            rng.random_range(0.0..2.0 * PI),
+        );
+        let d = sesp_core::geometry::distance(&fine, &origin, &fine, &pb, None).unwrap();
+        if !(-0.05..0.0).contains(&d) {
+            continue;
+        }
+        pairs += 1;
+        let (a, b) = (
+            contacts(&coarse, &origin, &coarse, &pb, None).unwrap(),
+            contacts(&fine, &origin, &fine, &pb, None).unwrap(),
+        );
+        if a.len() != b.len() {
+            differ.push((pb, a.len(), b.len()));
+        }
+    }
+    assert!(
+        differ.is_empty(),
+        "{} of {pairs} differ: {differ:?}",
+        differ.len()
+    );
+}

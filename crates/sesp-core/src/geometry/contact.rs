@@ -37,12 +37,19 @@ pub struct Contact {
 /// (depth, point, normal) of one segment pair, in a's frame.
 type Hit = (f64, [f64; 2], [f64; 2]);
 
-/// The exact centre line near segment `i` of `s` as a closest-point side, placed by
-/// `iso` (None for multi-segment user polylines, whose kinks are real corners).
+/// Segments either side of a contact's seed pair that its exact search spans first.
+const NEAR: i64 = 3;
+/// ... and on a second try, when the first window holds no minimum.
+const WIDE: i64 = 48;
+
+/// The exact centre line within `reach` segments of segment `i` of `s` as a
+/// closest-point side, placed by `iso` (None for multi-segment user polylines, whose
+/// kinks are real corners).
 fn side<'a>(
     s: &'a Shape,
     i: usize,
     iso: Option<&parry2d_f64::math::Isometry<f64>>,
+    reach: i64,
 ) -> Option<Side<'a>> {
     let place = |p: [f64; 2]| match iso {
         Some(m) => {
@@ -63,7 +70,7 @@ fn side<'a>(
             chart,
             rot,
             shift,
-            window: chart.window(i, 3),
+            window: chart.window(i, reach),
         });
     }
     match s.segments() {
@@ -98,17 +105,18 @@ fn fraction(
     (((q[0] - p0[0]) * d[0] + (q[1] - p0[1]) * d[1]) / l2).clamp(0.0, 1.0)
 }
 
-/// Closest points of the exact centre lines near the polyline pair (i, j) whose closest
-/// points are qa, qb (a's frame), or None where the shapes are exact polylines or the
-/// iteration found no local minimum nearby.
+/// Closest points of the exact centre lines within `reach` segments of the polyline pair
+/// (i, j) whose closest points are qa, qb (a's frame), or None where the shapes are
+/// exact polylines or the iteration found no local minimum in that window.
 fn on_curves(
     a: &Shape,
     b: &Shape,
     iso: &parry2d_f64::math::Isometry<f64>,
     (i, j): (usize, usize),
     (qa, qb): ([f64; 2], [f64; 2]),
+    reach: i64,
 ) -> Option<([f64; 2], [f64; 2])> {
-    let (sa, sb) = (side(a, i, None)?, side(b, j, Some(iso))?);
+    let (sa, sb) = (side(a, i, None, reach)?, side(b, j, Some(iso), reach)?);
     let start =
         |s: &Shape, side: &Side, k: usize, iso: Option<&parry2d_f64::math::Isometry<f64>>, q| {
             let u = fraction(s, k, iso, q);
@@ -284,7 +292,8 @@ struct Scratch {
     parent: Vec<usize>,
     first: Vec<usize>,
     best: Vec<usize>,
-    placed: Vec<([f64; 2], [f64; 2])>,
+    /// Exact closest points placed so far, and whether each came from a wide search.
+    placed: Vec<([f64; 2], [f64; 2], bool)>,
 }
 
 thread_local! {
@@ -472,13 +481,32 @@ fn place(
         let (mut depth, mut p, mut normal) = hits[n].1;
         let crossed = depth >= m;
         if exact && !crossed {
-            if let Some((qa, qb)) = on_curves(a, b, &f.iso, (i as usize, j as usize), w.ends[n]) {
+            let ij = (i as usize, j as usize);
+            let mut wide = false;
+            let mut got = on_curves(a, b, &f.iso, ij, w.ends[n], NEAR);
+            if got.is_none() {
+                // No minimum within NEAR segments: along a near-conforming stretch of
+                // unevenly sampled curves (n = 4 flanks, say) the closest partners jump
+                // past the neighbour window, the stretch's group splits, and a part's
+                // seed lies on the slope down to another part's minimum. A wider
+                // window finds that minimum (then it is the same contact, to within
+                // the flat valley's imprecision of its position) or a minimum of its
+                // own; the polyline's pair stands in only where neither exists.
+                got = on_curves(a, b, &f.iso, ij, w.ends[n], WIDE);
+                wide = true;
+            }
+            if let Some((qa, qb)) = got {
                 // two groups can settle on one local minimum
-                let same = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).hypot(u[1] - v[1]) < 1e-9;
-                if placed.iter().any(|&(x, y)| same(x, qa) && same(y, qb)) {
+                let same =
+                    |u: [f64; 2], v: [f64; 2], tol: f64| (u[0] - v[0]).hypot(u[1] - v[1]) < tol;
+                let seen = placed.iter().any(|&(x, y, w2)| {
+                    let tol = if wide || w2 { 1e-6 } else { 1e-9 };
+                    same(x, qa, tol) && same(y, qb, tol)
+                });
+                if seen {
                     continue;
                 }
-                placed.push((qa, qb));
+                placed.push((qa, qb, wide));
                 let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
                 let d = dx.hypot(dy);
                 if d > crossing {
