@@ -13,7 +13,7 @@
 //! the poses (no V-grooves at the polyline's kinks), whatever the sampling tolerance.
 
 use super::capsules::{find_near, find_near_among};
-use super::curve::{closest_points, Side};
+use super::curve::{closest_search, Closest, Side};
 use super::overlap::{check_pair, pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
@@ -106,8 +106,8 @@ fn fraction(
 }
 
 /// Closest points of the exact centre lines within `reach` segments of the polyline pair
-/// (i, j) whose closest points are qa, qb (a's frame), or None where the shapes are
-/// exact polylines or the iteration found no local minimum in that window.
+/// (i, j) whose closest points are qa, qb (a's frame); [`Closest::Failed`] where the
+/// shapes are exact polylines.
 fn on_curves(
     a: &Shape,
     b: &Shape,
@@ -115,8 +115,10 @@ fn on_curves(
     (i, j): (usize, usize),
     (qa, qb): ([f64; 2], [f64; 2]),
     reach: i64,
-) -> Option<([f64; 2], [f64; 2])> {
-    let (sa, sb) = (side(a, i, None, reach)?, side(b, j, Some(iso), reach)?);
+) -> Closest {
+    let (Some(sa), Some(sb)) = (side(a, i, None, reach), side(b, j, Some(iso), reach)) else {
+        return Closest::Failed;
+    };
     let start =
         |s: &Shape, side: &Side, k: usize, iso: Option<&parry2d_f64::math::Isometry<f64>>, q| {
             let u = fraction(s, k, iso, q);
@@ -127,7 +129,7 @@ fn on_curves(
         };
     let s0 = start(a, &sa, i, None, qa);
     let t0 = start(b, &sb, j, Some(iso), qb);
-    closest_points(&sa, &sb, s0, t0)
+    closest_search(&sa, &sb, s0, t0)
 }
 
 /// Whether the two thick shapes come within `gap` of each other (overlapping pairs
@@ -484,18 +486,20 @@ fn place(
             let ij = (i as usize, j as usize);
             let mut wide = false;
             let mut got = on_curves(a, b, &f.iso, ij, w.ends[n], NEAR);
-            if got.is_none() {
+            if got == Closest::AtCut {
                 // No minimum within NEAR segments: along a near-conforming stretch of
                 // unevenly sampled curves (n = 4 flanks, say) the closest partners jump
                 // past the neighbour window, the stretch's group splits, and a part's
                 // seed lies on the slope down to another part's minimum. A wider
                 // window finds that minimum (then it is the same contact, to within
                 // the flat valley's imprecision of its position) or a minimum of its
-                // own; the polyline's pair stands in only where neither exists.
+                // own; the polyline's pair stands in only where neither exists. (Not
+                // where the search failed outright: at a kink, n = 1 corners and
+                // n < 1 cusps, no window helps, and a wide one only costs.)
                 got = on_curves(a, b, &f.iso, ij, w.ends[n], WIDE);
                 wide = true;
             }
-            if let Some((qa, qb)) = got {
+            if let Closest::Found(qa, qb) = got {
                 // two groups can settle on one local minimum
                 let same =
                     |u: [f64; 2], v: [f64; 2], tol: f64| (u[0] - v[0]).hypot(u[1] - v[1]) < tol;

@@ -233,11 +233,30 @@ fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
 
+/// How a closest-point search ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Closest {
+    /// A local minimum: the two closest points.
+    Found([f64; 2], [f64; 2]),
+    /// Converged on a cut of a search window: the minimum lies beyond it.
+    AtCut,
+    /// No convergence (a kink of the curve, rounding), or a non-finite point.
+    Failed,
+}
+
 /// Local minimum of |A(s) − B(t)| from (s0, t0) within the sides' bounds: a projected
 /// Newton iteration with backtracking. Returns the two closest points, or `None` when
 /// it did not converge or stopped on a cut of a search window (the caller then keeps
 /// the polyline estimate).
 pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2], [f64; 2])> {
+    match closest_search(a, b, s0, t0) {
+        Closest::Found(pa, pb) => Some((pa, pb)),
+        _ => None,
+    }
+}
+
+/// [`closest_points`], saying why it found no minimum.
+pub fn closest_search(a: &Side, b: &Side, s0: f64, t0: f64) -> Closest {
     let (lo, hi) = {
         let (a0, a1) = a.bounds();
         let (b0, b1) = b.bounds();
@@ -351,17 +370,20 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
             break;
         }
     }
-    if !converged || a.at_cut(x[0]) || b.at_cut(x[1]) {
-        return None;
+    if !converged {
+        return Closest::Failed;
+    }
+    if a.at_cut(x[0]) || b.at_cut(x[1]) {
+        return Closest::AtCut;
     }
     let (pa, pb) = match at_x {
         Some((ja, jb)) => (ja.p, jb.p),
         None => (a.point(x[0]), b.point(x[1])),
     };
     if pa.iter().chain(&pb).all(|v| v.is_finite()) {
-        Some((pa, pb))
+        Closest::Found(pa, pb)
     } else {
-        None
+        Closest::Failed
     }
 }
 
