@@ -63,6 +63,18 @@ fn a_tip_slides_smoothly_inside_an_arc() {
     }
 }
 
+/// Asserts that the (depth, normal) of one contact found at several sampling
+/// tolerances agree with the first to `depth` and `normal`.
+fn assert_same_contact(got: &[(f64, [f64; 2])], depth: f64, normal: f64) {
+    for g in &got[1..] {
+        assert!((g.0 - got[0].0).abs() < depth, "{got:?}");
+        assert!(
+            (g.1[0] - got[0].1[0]).abs() < normal && (g.1[1] - got[0].1[1]).abs() < normal,
+            "{got:?}"
+        );
+    }
+}
+
 #[test]
 fn a_disk_on_a_superellipse_is_tolerance_independent() {
     // n = 4 has no closed form, but the answer must not depend on the sampling.
@@ -75,10 +87,7 @@ fn a_disk_on_a_superellipse_is_tolerance_independent() {
         assert_eq!(c.len(), 1);
         got.push((c[0].depth, c[0].normal));
     }
-    for g in &got[1..] {
-        assert!((g.0 - got[0].0).abs() < 1e-10, "{got:?}");
-        assert!((g.1[0] - got[0].1[0]).abs() < 1e-9 && (g.1[1] - got[0].1[1]).abs() < 1e-9);
-    }
+    assert_same_contact(&got, 1e-10, 1e-9);
 }
 
 #[test]
@@ -96,10 +105,7 @@ fn a_near_conforming_stretch_is_one_contact_at_any_tolerance() {
         assert_eq!(c.len(), 1, "tolerance {tol}: {c:?}");
         got.push((c[0].depth, c[0].normal));
     }
-    for g in &got[1..] {
-        assert!((g.0 - got[0].0).abs() < 1e-9, "{got:?}");
-        assert!((g.1[0] - got[0].1[0]).abs() < 1e-8 && (g.1[1] - got[0].1[1]).abs() < 1e-8);
-    }
+    assert_same_contact(&got, 1e-9, 1e-8);
 }
 
 #[test]

@@ -39,7 +39,7 @@ type Hit = (f64, [f64; 2], [f64; 2]);
 
 /// Segments either side of a contact's seed pair that its exact search spans first.
 const NEAR: i64 = 3;
-/// ... and on a second try, when the first window holds no minimum.
+/// ... and on a second try, when the first search stopped on its window's cut.
 const WIDE: i64 = 48;
 
 /// The exact centre line within `reach` segments of segment `i` of `s` as a
