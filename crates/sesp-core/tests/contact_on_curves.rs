@@ -145,3 +145,55 @@ fn contact_counts_do_not_depend_on_the_sampling_of_cornered_arcs() {
         differ.len()
     );
 }
+
+#[test]
+fn a_nested_pair_touches_at_both_tips_at_any_tolerance() {
+    // Two semicircles, the same way round, b shifted by d along the axis of symmetry
+    // into a's opening: the whole crescent between them overlaps (one group of segment
+    // pairs), but the centre lines' distance is smallest at a's two tips, each a touch
+    // of its own. Closed form: a's tip (0, ±1) against b's unit circle about (d, 0),
+    // depth t − (√(1 + d²) − 1), normal from a to b along −(tip − (d, 0)) / √(1 + d²).
+    // One group gave one contact: a one-sided force on a symmetric pair.
+    for tol in [1e-2, 1e-3, 1e-5] {
+        let s = semicircle(tol);
+        for d in [0.1, 0.2, 0.3] {
+            let c = contacts(
+                &s,
+                &Pose::new(0.0, 0.0, 0.0),
+                &s,
+                &Pose::new(d, 0.0, 0.0),
+                None,
+            )
+            .unwrap();
+            assert_eq!(c.len(), 2, "tol {tol} d {d}: {c:?}");
+            let l = (1.0f64 + d * d).sqrt();
+            let want = 0.2 - (l - 1.0);
+            let mut ys: Vec<f64> = c.iter().map(|k| k.normal[1]).collect();
+            ys.sort_by(f64::total_cmp);
+            for k in &c {
+                assert!((k.depth - want).abs() < 1e-10, "tol {tol} d {d}: {k:?}");
+                assert!((k.normal[0] - d / l).abs() < 1e-9, "tol {tol} d {d}: {k:?}");
+            }
+            assert!((ys[0] + 1.0 / l).abs() < 1e-9 && (ys[1] - 1.0 / l).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn a_convex_pair_has_one_contact_at_its_flat_points() {
+    // Two n = 4 rings (convex: one touch) meeting near a ring's zero-curvature point
+    // (polar angle 0, the sampling's seam). A further depth peak there seeded a search
+    // that ran out of representable decrease on the nearly flat stretch and stopped
+    // 0.056 from the minimum: a second, false contact. Such a seed's stop must be a
+    // stationary point.
+    let pb = Pose::new(2.3078, -0.3814, 5.0896);
+    for tol in [1e-2, 1e-3, 1e-5] {
+        let s = Shape::sesp(4.0, 0.0, 0.2, None, 1.0, Some(tol)).unwrap();
+        let c = contacts(&s, &Pose::new(0.0, 0.0, 0.0), &s, &pb, None).unwrap();
+        assert_eq!(c.len(), 1, "tolerance {tol}: {c:?}");
+        assert!(
+            (c[0].depth - 0.018164).abs() < 1e-5,
+            "tolerance {tol}: {c:?}"
+        );
+    }
+}

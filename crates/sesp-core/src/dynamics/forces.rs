@@ -28,6 +28,12 @@ pub(crate) fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
 const CHUNK: usize = 64;
 
+/// Listed pairs per unit of parallel work in a relaxation step (fixed: thread-count
+/// independent). Small enough that a few hundred bodies make dozens of units for the
+/// threads to share; 256 left 500 semicircles five units, so two threads waited on
+/// the third.
+const PAIR_CHUNK: usize = 32;
+
 /// Slack on the pair list's distance bounds for the rounding of distances computed in
 /// different frames: a segment pair is left out only when it is surely out of reach.
 const SURE: f64 = 1e-9;
@@ -76,12 +82,12 @@ impl System<'_> {
         let list = &*list;
         let chunks: Vec<Result<Vec<PairContact>>> = list
             .pairs
-            .par_chunks(CHUNK * 4)
+            .par_chunks(PAIR_CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
                 let mut out = Vec::new();
                 let mut near = Vec::new();
-                for (k, &(i, j)) in (c * CHUNK * 4..).zip(chunk) {
+                for (k, &(i, j)) in (c * PAIR_CHUNK..).zip(chunk) {
                     // A segment pair that was further than reach + the two bodies'
                     // moves cannot be within reach now; most listed pairs are all such.
                     let far = list.reach[k] + moved[i as usize] + moved[j as usize] + SURE;

@@ -701,11 +701,15 @@ mod tests {
     fn crossing_semicircles_separate() {
         let shapes = [Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-3)).unwrap()];
         let species = vec![0u32; 2];
-        // Crossing centre lines (turned and shifted) separate. The perfectly nested
-        // pair (same orientation, shifted by half a thickness) does not yet: both
-        // relaxers stall with the centre lines crossing at the tips (open, issue #5).
+        // Crossing centre lines (turned and shifted) separate, and so does the perfectly
+        // nested pair (the same way round, shifted by half a thickness into the
+        // opening: the whole crescent overlaps, pushed apart at both tips).
         for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
-            for b in [Pose::new(3.3, 3.2, 1.3), Pose::new(3.6, 2.4, 2.5)] {
+            for b in [
+                Pose::new(3.3, 3.2, 1.3),
+                Pose::new(3.6, 2.4, 2.5),
+                Pose::new(3.1, 3.0, 0.0),
+            ] {
                 let mut sys = System {
                     shapes: &shapes,
                     species: &species,

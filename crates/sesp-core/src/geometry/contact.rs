@@ -2,18 +2,21 @@
 //!
 //! A concave pair can touch at several places (a semicircle resting in another at both
 //! tips). All segment pairs closer than the sum of half-widths are found; pairs that are
-//! neighbours along both centre lines belong to one contact, which reports its deepest
-//! pair. When the two centre lines cross, the closest-point normal is undefined; the
-//! contact then takes the minimum translation that un-crosses the two segments.
+//! neighbours along both centre lines form a group, which reports its deepest pair, and
+//! also each further depth peak that stands out from the dips between (a nested pair's
+//! overlapping crescent is one group with a touch at each tip). When the two centre
+//! lines cross, the closest-point normal is undefined; the contact then takes the
+//! minimum translation that un-crosses the two segments.
 //!
 //! The polyline only finds contacts. For SeSPs each contact is then placed on the exact
 //! curve ([`super::curve`]): the polyline search runs with the margin widened by the
-//! chord errors, and the deepest pair of each group seeds a Newton iteration for the
-//! local minimum of the curves' distance. Depth and normal are then smooth functions of
+//! chord errors, and each seed pair starts a Newton iteration for the local minimum of
+//! the curves' distance (a further peak counts only where that search ends on a
+//! stationary point). Depth and normal are then smooth functions of
 //! the poses (no V-grooves at the polyline's kinks), whatever the sampling tolerance.
 
 use super::capsules::{find_near, find_near_among};
-use super::curve::{closest_search, Closest, Side};
+use super::curve::{closest_search, closest_stationary, Closest, Side};
 use super::overlap::{check_pair, pair_frame, segment_pair};
 use super::pose::{PeriodicBox, Pose};
 use super::shape::Shape;
@@ -107,7 +110,7 @@ fn fraction(
 
 /// Closest points of the exact centre lines within `reach` segments of the polyline pair
 /// (i, j) whose closest points are qa, qb (a's frame); [`Closest::Failed`] where the
-/// shapes are exact polylines.
+/// shapes are exact polylines. `strict`: [`closest_stationary`] (a candidate seed).
 fn on_curves(
     a: &Shape,
     b: &Shape,
@@ -115,6 +118,7 @@ fn on_curves(
     (i, j): (usize, usize),
     (qa, qb): ([f64; 2], [f64; 2]),
     reach: i64,
+    strict: bool,
 ) -> Closest {
     let (Some(sa), Some(sb)) = (side(a, i, None, reach), side(b, j, Some(iso), reach)) else {
         return Closest::Failed;
@@ -129,7 +133,11 @@ fn on_curves(
         };
     let s0 = start(a, &sa, i, None, qa);
     let t0 = start(b, &sb, j, Some(iso), qb);
-    closest_search(&sa, &sb, s0, t0)
+    if strict {
+        closest_stationary(&sa, &sb, s0, t0)
+    } else {
+        closest_search(&sa, &sb, s0, t0)
+    }
 }
 
 /// Whether the two thick shapes come within `gap` of each other (overlapping pairs
@@ -294,8 +302,77 @@ struct Scratch {
     parent: Vec<usize>,
     first: Vec<usize>,
     best: Vec<usize>,
+    extra: Vec<usize>,
+    order: Vec<usize>,
+    peaks: Vec<Peak>,
+    seeds: Vec<(usize, bool)>,
     /// Exact closest points placed so far, and whether each came from a wide search.
     placed: Vec<([f64; 2], [f64; 2], bool)>,
+}
+
+/// A group's walk along its depths in [`walk`]: the deepest hit since the last dip
+/// (`hi`; `usize::MAX` before the group's first hit), the shallowest since the last
+/// peak, and which of the two it looks for.
+#[derive(Clone, Copy)]
+struct Peak {
+    hi: usize,
+    hi_depth: f64,
+    lo_depth: f64,
+    rising: bool,
+}
+
+/// Appends to `out` the hits of `order` that are depth peaks of their group (root in
+/// `parent`) rising and falling by more than `swing` on each side that has hits
+/// (a zigzag filter, one pass; a group's ends count as its edges).
+fn walk(
+    order: &[usize],
+    hits: &[((u32, u32), Hit)],
+    parent: &mut [usize],
+    peaks: &mut Vec<Peak>,
+    swing: f64,
+    out: &mut Vec<usize>,
+) {
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    peaks.clear();
+    peaks.resize(
+        hits.len(),
+        Peak {
+            hi: usize::MAX,
+            hi_depth: 0.0,
+            lo_depth: 0.0,
+            rising: true,
+        },
+    );
+    for &n in order {
+        let d = hits[n].1 .0;
+        let pk = &mut peaks[root(parent, n)];
+        if pk.hi == usize::MAX {
+            (pk.hi, pk.hi_depth, pk.lo_depth) = (n, d, d);
+        } else if pk.rising {
+            if d > pk.hi_depth {
+                (pk.hi, pk.hi_depth) = (n, d);
+            } else if d < pk.hi_depth - swing {
+                out.push(pk.hi);
+                (pk.rising, pk.lo_depth) = (false, d);
+            }
+        } else if d < pk.lo_depth {
+            pk.lo_depth = d;
+        } else if d > pk.lo_depth + swing {
+            (pk.rising, pk.hi, pk.hi_depth) = (true, n, d);
+        }
+    }
+    out.extend(
+        peaks
+            .iter()
+            .filter(|p| p.hi != usize::MAX && p.rising)
+            .map(|p| p.hi),
+    );
 }
 
 thread_local! {
@@ -472,20 +549,54 @@ fn place(
     }
     best.retain(|&n| n != usize::MAX);
     best.sort_unstable();
+    // A group can hold more than one touch: the whole crescent of a nested pair
+    // overlaps, one group, but the depth rises to both tips and each tip is a minimum of
+    // the exact distance, a contact of its own. Further seeds are the depth peaks that
+    // stand out from the dips around them, along either centre line (the hits that are
+    // a segment's closest partner, in the order of that segment). The polyline's depths
+    // are off by up to the chord errors, so an apparent dip of more than twice them is
+    // a real one; the floor keeps rounding on flat stretches from making peaks.
+    let extra = &mut w.extra;
+    extra.clear();
+    if hits.len() >= 3 {
+        let swing = 2.0 * slack + 1e-3 * m;
+        let peaks = &mut w.peaks;
+        let order = &mut w.order;
+        order.clear();
+        order
+            .extend((0..hits.len()).filter(|&n| w.best_j[hits[n].0 .0 as usize].1 == hits[n].0 .1));
+        walk(order, hits, parent, peaks, swing, extra);
+        order.clear();
+        order
+            .extend((0..hits.len()).filter(|&n| w.best_i[hits[n].0 .1 as usize].1 == hits[n].0 .0));
+        order.sort_by_key(|&n| (hits[n].0 .1, hits[n].0 .0));
+        walk(order, hits, parent, peaks, swing, extra);
+        extra.sort_unstable();
+        extra.dedup();
+        extra.retain(|n| best.binary_search(n).is_err());
+    }
+    let seeds = &mut w.seeds;
+    seeds.clear();
+    seeds.extend(best.iter().map(|&n| (n, true)));
+    seeds.extend(extra.iter().map(|&n| (n, false)));
+    seeds.sort_unstable();
     let (s, c) = pa.angle.sin_cos();
     let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
     let exact = a.chart().is_some() || b.chart().is_some();
     let placed = &mut w.placed;
     placed.clear();
     let mut out = Vec::with_capacity(best.len());
-    for &n in best.iter() {
+    for &(n, main) in seeds.iter() {
         let (i, j) = hits[n].0;
         let (mut depth, mut p, mut normal) = hits[n].1;
         let crossed = depth >= m;
+        if !main && exact && crossed {
+            continue; // crossing centre lines: the group's deepest pair speaks for it
+        }
         if exact && !crossed {
             let ij = (i as usize, j as usize);
             let mut wide = false;
-            let mut got = on_curves(a, b, &f.iso, ij, w.ends[n], NEAR);
+            let mut got = on_curves(a, b, &f.iso, ij, w.ends[n], NEAR, !main);
             if got == Closest::AtCut {
                 // No minimum within NEAR segments: along a near-conforming stretch of
                 // unevenly sampled curves (n = 4 flanks, say) the closest partners jump
@@ -496,8 +607,12 @@ fn place(
                 // own; the polyline's pair stands in only where neither exists. (Not
                 // where the search failed outright: at a kink, n = 1 corners and
                 // n < 1 cusps, no window helps, and a wide one only costs.)
-                got = on_curves(a, b, &f.iso, ij, w.ends[n], WIDE);
+                got = on_curves(a, b, &f.iso, ij, w.ends[n], WIDE, !main);
                 wide = true;
+            }
+            if !main && !matches!(got, Closest::Found(..)) {
+                // a further peak counts only where the exact distance has a minimum
+                continue;
             }
             if let Closest::Found(qa, qb) = got {
                 // two groups can settle on one local minimum

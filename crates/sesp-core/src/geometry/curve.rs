@@ -257,6 +257,20 @@ pub fn closest_points(a: &Side, b: &Side, s0: f64, t0: f64) -> Option<([f64; 2],
 
 /// [`closest_points`], saying why it found no minimum.
 pub fn closest_search(a: &Side, b: &Side, s0: f64, t0: f64) -> Closest {
+    search(a, b, s0, t0, false)
+}
+
+/// [`closest_search`] that also checks the point it stops at: the line between the two
+/// points must be normal to each curve (to 1e-6 rad) unless that curve is pinned at its
+/// true end with the gradient pointing out ([`Closest::Failed`] otherwise). On nearly
+/// flat stretches (the zero-curvature points of n > 2) the backtracking can run out of
+/// representable decrease away from the minimum and stop there; a search whose start
+/// is only a candidate (a further depth peak of a contact group) must not report that.
+pub fn closest_stationary(a: &Side, b: &Side, s0: f64, t0: f64) -> Closest {
+    search(a, b, s0, t0, true)
+}
+
+fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
     let (lo, hi) = {
         let (a0, a1) = a.bounds();
         let (b0, b1) = b.bounds();
@@ -375,6 +389,20 @@ pub fn closest_search(a: &Side, b: &Side, s0: f64, t0: f64) -> Closest {
     }
     if a.at_cut(x[0]) || b.at_cut(x[1]) {
         return Closest::AtCut;
+    }
+    if strict {
+        let (ja, jb) = (a.eval(x[0]), b.eval(x[1]));
+        let r = [ja.p[0] - jb.p[0], ja.p[1] - jb.p[1]];
+        let g = [dot(r, ja.d1), -dot(r, jb.d1)];
+        let len = dot(r, r).sqrt();
+        let ok = [(0, &ja), (1, &jb)].into_iter().all(|(k, j)| {
+            let side = if k == 0 { a } else { b };
+            let out = (x[k] <= lo[k] && g[k] > 0.0) || (x[k] >= hi[k] && g[k] < 0.0);
+            g[k].abs() <= 1e-6 * len * dot(j.d1, j.d1).sqrt() || (out && !side.at_cut(x[k]))
+        });
+        if !ok {
+            return Closest::Failed;
+        }
     }
     let (pa, pb) = match at_x {
         Some((ja, jb)) => (ja.p, jb.p),
