@@ -310,6 +310,15 @@ struct Scratch {
     placed: Vec<([f64; 2], [f64; 2], bool)>,
 }
 
+/// The root of `x`'s group in the union-find forest `p` (halving the path on the way).
+fn root(p: &mut [usize], mut x: usize) -> usize {
+    while p[x] != x {
+        p[x] = p[p[x]];
+        x = p[x];
+    }
+    x
+}
+
 /// A group's walk along its depths in [`walk`]: the deepest hit since the last dip
 /// (`hi`; `usize::MAX` before the group's first hit), the shallowest since the last
 /// peak, and which of the two it looks for.
@@ -332,13 +341,6 @@ fn walk(
     swing: f64,
     out: &mut Vec<usize>,
 ) {
-    fn root(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
     peaks.clear();
     peaks.resize(
         hits.len(),
@@ -485,13 +487,6 @@ fn place(
     let parent = &mut w.parent;
     parent.clear();
     parent.extend(0..hits.len());
-    fn root(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
     let (na, nb) = (na_seg as i64, nb_seg as i64);
     let step = |s: u32, ds: i64, n: i64, closed: bool| -> Option<u32> {
         let t = s as i64 + ds;
