@@ -76,6 +76,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one seed, no N=256")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seed", type=int, action="append", help="only these seeds (repeatable)")
     ap.add_argument("--case", action="append", help="only these cases (default: all but N=500)")
     ap.add_argument("--spacing", type=float, action="append", help="disc spacings of chains")
     ap.add_argument(
@@ -96,7 +97,7 @@ def main() -> None:
             continue
         if a.quick and "256" in name:
             continue
-        for seed in range(1 if a.quick else a.seeds):
+        for seed in a.seed or range(1 if a.quick else a.seeds):
             spacings = (a.spacing or [0.5, 0.25]) if "semi" in name else [0.5]
             for spacing in spacings:
                 r = one(name, shapes, counts, seed, spacing, a.max_steps, a.budget)

@@ -321,18 +321,20 @@ fn root(p: &mut [usize], mut x: usize) -> usize {
 
 /// A group's walk along its depths in [`walk`]: the deepest hit since the last dip
 /// (`hi`; `usize::MAX` before the group's first hit), the shallowest since the last
-/// peak, and which of the two it looks for.
+/// peak, which of the two it looks for, and whether it has fallen by a swing yet.
 #[derive(Clone, Copy)]
 struct Peak {
     hi: usize,
     hi_depth: f64,
     lo_depth: f64,
     rising: bool,
+    fell: bool,
 }
 
 /// Appends to `out` the hits of `order` that are depth peaks of their group (root in
 /// `parent`) rising and falling by more than `swing` on each side that has hits
-/// (a zigzag filter, one pass; a group's ends count as its edges).
+/// (a zigzag filter, one pass; a group's ends count as its edges). A group whose depths
+/// never fall by `swing` has one peak, its deepest hit, the main seed: none is added.
 fn walk(
     order: &[usize],
     hits: &[((u32, u32), Hit)],
@@ -349,6 +351,7 @@ fn walk(
             hi_depth: 0.0,
             lo_depth: 0.0,
             rising: true,
+            fell: false,
         },
     );
     for &n in order {
@@ -361,7 +364,7 @@ fn walk(
                 (pk.hi, pk.hi_depth) = (n, d);
             } else if d < pk.hi_depth - swing {
                 out.push(pk.hi);
-                (pk.rising, pk.lo_depth) = (false, d);
+                (pk.rising, pk.fell, pk.lo_depth) = (false, true, d);
             }
         } else if d < pk.lo_depth {
             pk.lo_depth = d;
@@ -372,7 +375,7 @@ fn walk(
     out.extend(
         peaks
             .iter()
-            .filter(|p| p.hi != usize::MAX && p.rising)
+            .filter(|p| p.hi != usize::MAX && p.rising && p.fell)
             .map(|p| p.hi),
     );
 }
@@ -553,8 +556,15 @@ fn place(
     // a real one; the floor keeps rounding on flat stretches from making peaks.
     let extra = &mut w.extra;
     extra.clear();
-    if hits.len() >= 3 {
-        let swing = 2.0 * slack + 1e-3 * m;
+    let swing = 2.0 * slack + 1e-3 * m;
+    // No group can fall by a swing when all depths lie within one: the walks would
+    // add nothing (the common case at rest, where depths are far below the swing).
+    let (lo, hi) = hits
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h.1 .0), hi.max(h.1 .0))
+        });
+    if hits.len() >= 3 && hi - lo > swing {
         let peaks = &mut w.peaks;
         let order = &mut w.order;
         order.clear();
