@@ -340,11 +340,13 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
         let speed = [dot(ja.d1, ja.d1).sqrt(), dot(jb.d1, jb.d1).sqrt()];
         let motion = (0..2).map(|k| (dx[k] * speed[k]).abs()).fold(0.0, f64::max);
         if motion < 1e-7 {
-            x = [0, 1].map(|k| (x[k] + dx[k]).clamp(lo[k], hi[k]));
             if motion < 1e-14 {
+                // a step below rounding: x is the answer, and its jets are at hand
+                at_x = Some((ja, jb));
                 converged = true;
                 break;
             }
+            x = [0, 1].map(|k| (x[k] + dx[k]).clamp(lo[k], hi[k]));
             continue;
         }
         // the objective at x from the jets already evaluated (the bits obj(&x) gives)
