@@ -12,7 +12,8 @@
 use crate::error::Result;
 use crate::geometry::cells::CellGrid;
 use crate::geometry::{
-    contact_reach, contacts, contacts_among, near_segments, NearPair, PeriodicBox, Pose, Shape,
+    contact_reach, contacts, contacts_among, near_segments, norm, NearPair, PeriodicBox, Pose,
+    Shape,
 };
 use rayon::prelude::*;
 
@@ -255,7 +256,7 @@ impl PairList {
         for ((p, q), &s) in sys.poses.iter().zip(&self.anchor).zip(sys.species) {
             let d = sys.pbox.wrap([p.x - q.x, p.y - q.y]);
             let r = sys.shapes[s as usize].bounding_radius();
-            let m = d[0].hypot(d[1]) + r * (p.angle - q.angle).abs();
+            let m = norm(d[0], d[1]) + r * (p.angle - q.angle).abs();
             if m > half {
                 return None;
             }

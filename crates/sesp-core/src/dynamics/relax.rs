@@ -25,7 +25,7 @@
 use super::forces::{disk_flags, hertz, Forces, PairList, System};
 use super::friction::{carry, coulomb, Spring};
 use crate::error::{positive, Result, SespError};
-use crate::geometry::Pose;
+use crate::geometry::{norm, Pose};
 
 /// Largest friction coefficient: at fixed stretch a spring at the Coulomb limit adds
 /// (μ²/6) F_n to the normal force (the gradient of its energy, see
@@ -145,7 +145,7 @@ fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize, area: f64) 
         .iter()
         .zip(&f.torque)
         .zip(r)
-        .all(|((fv, t), rr)| fv[0].hypot(fv[1]) <= lim && t.abs() / rr <= lim)
+        .all(|((fv, t), rr)| norm(fv[0], fv[1]) <= lim && t.abs() / rr <= lim)
 }
 
 /// Worst residual over the mean contact force: max over bodies of |F| and |τ| / R.
@@ -155,7 +155,7 @@ fn residual(f: &Forces, r: &[f64]) -> f64 {
         .iter()
         .zip(&f.torque)
         .zip(r)
-        .map(|((fv, t), rr)| fv[0].hypot(fv[1]).max(t.abs() / rr))
+        .map(|((fv, t), rr)| norm(fv[0], fv[1]).max(t.abs() / rr))
         .fold(0.0, f64::max);
     worst / f.mean_force.max(f64::MIN_POSITIVE)
 }
@@ -289,7 +289,7 @@ fn point_speed(v: &[[f64; 3]], g: &[f64], r: &[f64]) -> f64 {
     v.iter()
         .zip(g)
         .zip(r)
-        .map(|((v, g), r)| v[0].hypot(v[1]) + r * v[2].abs() / g)
+        .map(|((v, g), r)| norm(v[0], v[1]) + r * v[2].abs() / g)
         .fold(0.0, f64::max)
 }
 

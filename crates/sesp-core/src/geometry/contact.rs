@@ -466,7 +466,7 @@ fn place(
     for &(i, j) in &w.closest {
         let (qa, qb, seg_a) = segment_pair(a, b, &f.iso, i, j);
         let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
-        let d = dx.hypot(dy);
+        let d = super::norm(dx, dy);
         if d >= reach {
             continue;
         }
@@ -621,8 +621,9 @@ fn place(
             }
             if let Closest::Found(qa, qb) = got {
                 // two groups can settle on one local minimum
-                let same =
-                    |u: [f64; 2], v: [f64; 2], tol: f64| (u[0] - v[0]).hypot(u[1] - v[1]) < tol;
+                let same = |u: [f64; 2], v: [f64; 2], tol: f64| {
+                    super::norm(u[0] - v[0], u[1] - v[1]) < tol
+                };
                 let seen = placed.iter().any(|&(x, y, w2)| {
                     let tol = if wide || w2 { 1e-6 } else { 1e-9 };
                     same(x, qa, tol) && same(y, qb, tol)
@@ -632,7 +633,7 @@ fn place(
                 }
                 placed.push((qa, qb, wide));
                 let (dx, dy) = (qb[0] - qa[0], qb[1] - qa[1]);
-                let d = dx.hypot(dy);
+                let d = super::norm(dx, dy);
                 if d > crossing {
                     normal = [dx / d, dy / d];
                     depth = m - d;

@@ -21,3 +21,10 @@ pub use contact::{
 pub use overlap::{apart, distance, distance_many, overlaps, overlaps_many, overlaps_relative};
 pub use pose::{relative, rotated_into, separation, PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};
+
+/// |(x, y)| for the hot loops. Not `f64::hypot`: glibc's guards against overflow cost
+/// ~5 % of a relaxation step, and lengths here are ≤ 1e7, far from overflow.
+#[inline]
+pub(crate) fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
