@@ -294,8 +294,13 @@ fn contacts_by(
 /// Working lists of [`contacts_by`], kept per thread across calls.
 #[derive(Default)]
 struct Scratch {
+    /// Closest partner of each segment (distance², index; `u32::MAX` for none) and the
+    /// segments that have one: only those are read and reset, so a call costs its hits,
+    /// not the shapes' segment counts.
     best_j: Vec<(f64, u32)>,
     best_i: Vec<(f64, u32)>,
+    touched_a: Vec<u32>,
+    touched_b: Vec<u32>,
     closest: Vec<(u32, u32)>,
     hits: Vec<((u32, u32), Hit)>,
     ends: Vec<([f64; 2], [f64; 2])>,
@@ -400,17 +405,37 @@ fn place(
     // deepest pair: a long nested pair has ~10⁴ segment pairs within the margin but
     // only ~10³ such closest pairs, and neighbouring ones merge into one contact below.
     let (na_seg, nb_seg) = (a.segments().len(), b.segments().len());
-    w.best_j.clear();
-    w.best_j.resize(na_seg, (f64::INFINITY, u32::MAX));
-    w.best_i.clear();
-    w.best_i.resize(nb_seg, (f64::INFINITY, u32::MAX));
+    const NONE: (f64, u32) = (f64::INFINITY, u32::MAX);
+    for &i in &w.touched_a {
+        w.best_j[i as usize] = NONE;
+    }
+    for &j in &w.touched_b {
+        w.best_i[j as usize] = NONE;
+    }
+    w.touched_a.clear();
+    w.touched_b.clear();
+    if w.best_j.len() < na_seg {
+        w.best_j.resize(na_seg, NONE);
+    }
+    if w.best_i.len() < nb_seg {
+        w.best_i.resize(nb_seg, NONE);
+    }
     let (best_j, best_i) = (&mut w.best_j, &mut w.best_i);
+    let (touched_a, touched_b) = (&mut w.touched_a, &mut w.touched_b);
     let mut keep = |i: u32, j: u32, d2: f64| {
-        if d2 < best_j[i as usize].0 {
-            best_j[i as usize] = (d2, j);
+        let bj = &mut best_j[i as usize];
+        if bj.1 == u32::MAX {
+            touched_a.push(i);
         }
-        if d2 < best_i[j as usize].0 {
-            best_i[j as usize] = (d2, i);
+        if d2 < bj.0 {
+            *bj = (d2, j);
+        }
+        let bi = &mut best_i[j as usize];
+        if bi.1 == u32::MAX {
+            touched_b.push(j);
+        }
+        if d2 < bi.0 {
+            *bi = (d2, i);
         }
         false
     };
@@ -434,7 +459,7 @@ fn place(
         // A short list: one pass that collects, and finds nothing when nothing touches.
         Some(list) => {
             find_near_among(a.capsules(), b.capsules(), &f.rel, reach, list, &mut keep);
-            best_j.iter().any(|b| b.1 != u32::MAX)
+            !touched_a.is_empty()
         }
     };
     if !touching {
@@ -443,20 +468,11 @@ fn place(
     // Below this centre-line distance the closest-point direction is rounding noise.
     let crossing = 1e-12 * (1.0 + a.bounding_radius() + b.bounding_radius());
     w.closest.clear();
-    w.closest.extend(
-        w.best_j
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.1 != u32::MAX)
-            .map(|(i, b)| (i as u32, b.1)),
-    );
-    w.closest.extend(
-        w.best_i
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.1 != u32::MAX)
-            .map(|(j, b)| (b.1, j as u32)),
-    );
+    let (best_j, best_i) = (&w.best_j, &w.best_i);
+    w.closest
+        .extend(w.touched_a.iter().map(|&i| (i, best_j[i as usize].1)));
+    w.closest
+        .extend(w.touched_b.iter().map(|&j| (best_i[j as usize].1, j)));
     w.closest.sort_unstable();
     w.closest.dedup();
     // ((i, j), (depth, point, normal) in a's frame), in the (sorted) order of `closest`,
@@ -501,35 +517,55 @@ fn place(
             None
         }
     };
-    // Keys are sorted by i: `first[i]..first[i + 1]` are the hits of a's segment i (a
-    // few each), so the neighbours of a hit are found by scanning five short runs
-    // instead of 25 binary searches over all hits.
-    let first = &mut w.first;
-    first.clear();
-    first.resize(na_seg + 1, 0);
-    for &((i, _), _) in hits {
-        first[i as usize + 1] += 1;
-    }
-    for k in 0..na_seg {
-        first[k + 1] += first[k];
-    }
     let near_j = |j: u32, j2: u32| -> bool {
         let d = (j2 as i64 - j as i64).abs();
         d <= 2 || (b.is_closed() && nb - d <= 2)
     };
-    for (n, &((i, j), _)) in hits.iter().enumerate() {
-        // closest partners of neighbouring segments can skip one index
-        for di in -2..=2 {
-            let Some(i2) = step(i, di, na, a.is_closed()) else {
-                continue;
-            };
-            let run = first[i2 as usize]..first[i2 as usize + 1];
-            for (n2, &((_, j2), _)) in hits[run.clone()].iter().enumerate() {
-                let n2 = run.start + n2;
-                if n2 != n && near_j(j, j2) {
-                    let (r1, r2) = (root(parent, n), root(parent, n2));
-                    if r1 != r2 {
-                        parent[r1.max(r2)] = r1.min(r2);
+    let join = |parent: &mut [usize], n: usize, n2: usize| {
+        let (r1, r2) = (root(parent, n), root(parent, n2));
+        if r1 != r2 {
+            parent[r1.max(r2)] = r1.min(r2);
+        }
+    };
+    // A root is its group's smallest index whatever the order of the joins, so both
+    // ways below give the same groups.
+    if hits.len() <= 16 {
+        // the common case, a few hits: every pair, no index over a's segments
+        let near_i = |i: u32, i2: u32| -> bool {
+            let d = (i2 as i64 - i as i64).abs();
+            d <= 2 || (a.is_closed() && na - d <= 2)
+        };
+        for (n, &((i, j), _)) in hits.iter().enumerate() {
+            for (n2, &((i2, j2), _)) in hits.iter().enumerate().skip(n + 1) {
+                if near_i(i, i2) && near_j(j, j2) {
+                    join(parent, n, n2);
+                }
+            }
+        }
+    } else {
+        // Keys are sorted by i: `first[i]..first[i + 1]` are the hits of a's segment i
+        // (a few each), so the neighbours of a hit are found by scanning five short runs
+        // instead of 25 binary searches over all hits.
+        let first = &mut w.first;
+        first.clear();
+        first.resize(na_seg + 1, 0);
+        for &((i, _), _) in hits {
+            first[i as usize + 1] += 1;
+        }
+        for k in 0..na_seg {
+            first[k + 1] += first[k];
+        }
+        for (n, &((i, j), _)) in hits.iter().enumerate() {
+            // closest partners of neighbouring segments can skip one index
+            for di in -2..=2 {
+                let Some(i2) = step(i, di, na, a.is_closed()) else {
+                    continue;
+                };
+                let run = first[i2 as usize]..first[i2 as usize + 1];
+                for (n2, &((_, j2), _)) in hits[run.clone()].iter().enumerate() {
+                    let n2 = run.start + n2;
+                    if n2 != n && near_j(j, j2) {
+                        join(parent, n, n2);
                     }
                 }
             }
