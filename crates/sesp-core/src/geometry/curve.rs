@@ -172,6 +172,14 @@ pub enum Side<'a> {
 }
 
 impl Side<'_> {
+    /// Whether the side has no kinks: n, m > 1 (n = 1 has corners, n < 1 cusps).
+    fn smooth(&self) -> bool {
+        match self {
+            Side::Curve { chart, .. } => chart.curve.n > 1.0 && chart.curve.m > 1.0,
+            Side::Segment(..) => true,
+        }
+    }
+
     fn eval(&self, t: f64) -> Jet {
         match self {
             Side::Curve {
@@ -288,6 +296,9 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
     // objective takes are the jets' own, bit for bit, so a trial's jets serve the next
     // iteration and one evaluation per side per iteration is the common case.
     let mut at_x: Option<(Jet, Jet)> = None;
+    // (motion, largest parameter step over its window) of the last step
+    let mut last = (0.0f64, 0.0f64);
+    let smooth = a.smooth() && b.smooth();
     for _ in 0..80 {
         let (ja, jb) = at_x.take().unwrap_or_else(|| (a.eval(x[0]), b.eval(x[1])));
         let r = [ja.p[0] - jb.p[0], ja.p[1] - jb.p[1]];
@@ -347,8 +358,23 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
                 break;
             }
             x = [0, 1].map(|k| (x[k] + dx[k]).clamp(lo[k], hi[k]));
+            // Quadratic convergence seen on smooth curves (this step ≤ 10 × the last
+            // one squared, in the points and in the parameters): the next would move
+            // the points by ≤ 10 × motion² < 1e-13. Not at kinks: at an n < 1 cusp the
+            // steps shrink like this on the way to a point that is no minimum, and the
+            // steps after them leave it (a stop there duplicated a contact).
+            let rel = (0..2).map(|k| (dx[k] / scale[k]).abs()).fold(0.0, f64::max);
+            if smooth && motion < 10.0 * last.0 * last.0 && rel < 10.0 * last.1 * last.1 {
+                converged = true;
+                break;
+            }
+            last = (motion, rel);
             continue;
         }
+        last = (
+            motion,
+            (0..2).map(|k| (dx[k] / scale[k]).abs()).fold(0.0, f64::max),
+        );
         // the objective at x from the jets already evaluated (the bits obj(&x) gives)
         let f0 = 0.5 * dot(r, r);
         let mut step = 1.0;
