@@ -81,14 +81,22 @@ impl System<'_> {
             }
         };
         let list = &*list;
+        // A short list is one unit: each unit's set-up costs a few µs, which doubled a
+        // step of 64 disks on one thread (the contacts come out in list order however
+        // the list is cut, so the bits do not depend on it).
+        let unit = if list.pairs.len() <= 8 * PAIR_CHUNK {
+            list.pairs.len().max(1)
+        } else {
+            PAIR_CHUNK
+        };
         let chunks: Vec<Result<Vec<PairContact>>> = list
             .pairs
-            .par_chunks(PAIR_CHUNK)
+            .par_chunks(unit)
             .enumerate()
             .map(|(c, chunk)| {
                 let mut out = Vec::new();
                 let mut near = Vec::new();
-                for (k, &(i, j)) in (c * PAIR_CHUNK..).zip(chunk) {
+                for (k, &(i, j)) in (c * unit..).zip(chunk) {
                     // A segment pair that was further than reach + the two bodies'
                     // moves cannot be within reach now; most listed pairs are all such.
                     let far = list.reach[k] + moved[i as usize] + moved[j as usize] + SURE;
