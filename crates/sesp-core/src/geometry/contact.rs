@@ -517,10 +517,12 @@ fn place(
             None
         }
     };
-    let near_j = |j: u32, j2: u32| -> bool {
-        let d = (j2 as i64 - j as i64).abs();
-        d <= 2 || (b.is_closed() && nb - d <= 2)
+    // segments s and s2 of a line of n segments lie within two of each other
+    let within_two = |s: u32, s2: u32, n: i64, closed: bool| -> bool {
+        let d = (s2 as i64 - s as i64).abs();
+        d <= 2 || (closed && n - d <= 2)
     };
+    let near_j = |j: u32, j2: u32| within_two(j, j2, nb, b.is_closed());
     let join = |parent: &mut [usize], n: usize, n2: usize| {
         let (r1, r2) = (root(parent, n), root(parent, n2));
         if r1 != r2 {
@@ -531,13 +533,9 @@ fn place(
     // ways below give the same groups.
     if hits.len() <= 16 {
         // the common case, a few hits: every pair, no index over a's segments
-        let near_i = |i: u32, i2: u32| -> bool {
-            let d = (i2 as i64 - i as i64).abs();
-            d <= 2 || (a.is_closed() && na - d <= 2)
-        };
         for (n, &((i, j), _)) in hits.iter().enumerate() {
             for (n2, &((i2, j2), _)) in hits.iter().enumerate().skip(n + 1) {
-                if near_i(i, i2) && near_j(j, j2) {
+                if within_two(i, i2, na, a.is_closed()) && near_j(j, j2) {
                     join(parent, n, n2);
                 }
             }

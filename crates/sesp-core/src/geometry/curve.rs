@@ -350,6 +350,7 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
         // in its quadratic regime: take the steps unguarded until they vanish.
         let speed = [dot(ja.d1, ja.d1).sqrt(), dot(jb.d1, jb.d1).sqrt()];
         let motion = (0..2).map(|k| (dx[k] * speed[k]).abs()).fold(0.0, f64::max);
+        let rel = (0..2).map(|k| (dx[k] / scale[k]).abs()).fold(0.0, f64::max);
         if motion < 1e-7 {
             if motion < 1e-14 {
                 // a step below rounding: x is the answer, and its jets are at hand
@@ -363,7 +364,6 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
             // the points by ≤ 10 × motion² < 1e-13. Not at kinks: at an n < 1 cusp the
             // steps shrink like this on the way to a point that is no minimum, and the
             // steps after them leave it (a stop there duplicated a contact).
-            let rel = (0..2).map(|k| (dx[k] / scale[k]).abs()).fold(0.0, f64::max);
             if smooth && motion < 10.0 * last.0 * last.0 && rel < 10.0 * last.1 * last.1 {
                 converged = true;
                 break;
@@ -371,10 +371,7 @@ fn search(a: &Side, b: &Side, s0: f64, t0: f64, strict: bool) -> Closest {
             last = (motion, rel);
             continue;
         }
-        last = (
-            motion,
-            (0..2).map(|k| (dx[k] / scale[k]).abs()).fold(0.0, f64::max),
-        );
+        last = (motion, rel);
         // the objective at x from the jets already evaluated (the bits obj(&x) gives)
         let f0 = 0.5 * dot(r, r);
         let mut step = 1.0;

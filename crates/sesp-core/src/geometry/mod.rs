@@ -23,7 +23,8 @@ pub use pose::{relative, rotated_into, separation, PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};
 
 /// |(x, y)| for the hot loops. Not `f64::hypot`: glibc's guards against overflow cost
-/// ~5 % of a relaxation step, and lengths here are ≤ 1e7, far from overflow.
+/// ~5 % of a relaxation step (perf), and the lengths, forces and speeds it is given are
+/// far below 1e150, where squaring would overflow.
 #[inline]
 pub(crate) fn norm(x: f64, y: f64) -> f64 {
     (x * x + y * y).sqrt()
