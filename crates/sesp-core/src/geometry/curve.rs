@@ -22,6 +22,8 @@ pub struct Chart {
     curve: Superellipse,
     polar: Vec<f64>,
     closed: bool,
+    /// The curve is the unit circle (n = m = 2, A = 1): r = 1 exactly, no powers.
+    circle: bool,
     /// Largest distance of the curve from its polyline (the sampling tolerance).
     pub chord_error: f64,
 }
@@ -53,6 +55,7 @@ impl Chart {
             polar.push(a);
         }
         Chart {
+            circle: curve.n == 2.0 && curve.m == 2.0 && curve.aspect == 1.0,
             curve,
             polar,
             closed,
@@ -138,13 +141,25 @@ impl Chart {
     /// The curve point at polar angle φ.
     pub fn point(&self, phi: f64) -> [f64; 2] {
         let (s, co) = phi.sin_cos();
+        if self.circle {
+            return [co, s];
+        }
         let r = self.curve.radius_cs(co.abs(), s.abs());
         [r * co, r * s]
     }
 
-    /// The curve point at polar angle φ with its derivatives.
+    /// The curve point at polar angle φ with its derivatives. The unit circle (the
+    /// semicircles of the paper's reference scene) takes no powers: radius_cs and the
+    /// derivative sums were ~15 % of a semicircle packing's step (perf).
     pub fn jet(&self, phi: f64) -> Jet {
         let (s, c) = phi.sin_cos();
+        if self.circle {
+            return Jet {
+                p: [c, s],
+                d1: [-s, c],
+                d2: [-c, -s],
+            };
+        }
         let (r, r1, r2) = self.radius(phi, (s, c));
         Jet {
             p: [r * c, r * s],
