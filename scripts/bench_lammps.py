@@ -1,7 +1,7 @@
 """sesp against LAMMPS on the same packing: the same start dispersion, compressed until
-the jamming onset (P / k > 1e-7 at rest), by ``sesp.pack`` (FIRE, the default; and
-overdamped, the relaxation LAMMPS runs) and by the script ``sesp.lammps`` writes (rigid
-disc chains, viscous damping, bisection by decompression). Both single-threaded, in
+the jamming onset (P / k > 1e-7 at rest), by ``sesp.pack`` (FIRE, the default; L-BFGS;
+and for disks overdamped, the relaxation LAMMPS runs) and by the script ``sesp.lammps``
+writes (rigid disc chains, viscous damping, bisection by decompression). Both single-threaded, in
 the same run. Prints one row per case and seed: onset φ and seconds of each, and the
 time ratio LAMMPS / sesp. With ``--budget S`` LAMMPS is stopped after S seconds; the
 row then gives the states it had relaxed and the ratio as a lower bound (≥).
@@ -36,7 +36,7 @@ PROTOCOL = {"phi_step": 0.02, "precision": 1e-3, "onset_pressure": 1e-7}
 def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int, budget) -> dict:
     row: dict = {"case": name, "seed": seed, "spacing": spacing, "max_steps": max_steps}
     # overdamped relaxation of semicircles costs 40-65x FIRE (docs/accuracy_packing.md): disks only
-    for relaxer in ("fire", "overdamped") if len(shapes) > 1 else ("fire",):
+    for relaxer in ("fire", "lbfgs", "overdamped") if len(shapes) > 1 else ("fire", "lbfgs"):
         t = time.perf_counter()
         # to the onset, LAMMPS's end state: nothing past it is simulated
         run = sesp.pack(
@@ -68,6 +68,7 @@ def one(name: str, shapes, counts, seed: int, spacing: float, max_steps: int, bu
         "chain_area_error": meta["area_error"][0],
     }
     row["ratio_fire"] = row["lammps_s"] / row["sesp_fire_s"]
+    row["ratio_lbfgs"] = row["lammps_s"] / row["sesp_lbfgs_s"]
     row["ratio_overdamped"] = row["lammps_s"] / row.get("sesp_overdamped_s", math.nan)
     return row
 
@@ -105,8 +106,9 @@ def main() -> None:
                 od = r.get("sesp_overdamped_onset", math.nan)
                 print(
                     f"{name:18s} seed {seed} spacing {spacing}: onset sesp"
-                    f" {r['sesp_fire_onset']:.4f} (overdamped {od:.4f}) LAMMPS"
-                    f" {r['lammps_onset']:.4f}; seconds sesp {r['sesp_fire_s']:.2f}"
+                    f" {r['sesp_fire_onset']:.4f} (L-BFGS {r['sesp_lbfgs_onset']:.4f},"
+                    f" overdamped {od:.4f}) LAMMPS {r['lammps_onset']:.4f};"
+                    f" seconds sesp {r['sesp_fire_s']:.2f} / {r['sesp_lbfgs_s']:.2f}"
                     f" / {r.get('sesp_overdamped_s', math.nan):.2f}, LAMMPS {r['lammps_s']:.2f}"
                     f" ({r['lammps_unrested']} of {r['lammps_states']} states cut at max_steps"
                     + (
@@ -116,7 +118,7 @@ def main() -> None:
                         else ""
                     )
                     + f"); LAMMPS / sesp {'≥' if r['lammps_stopped'] else '='}"
-                    f" {r['ratio_fire']:.1f} (FIRE),"
+                    f" {r['ratio_fire']:.1f} (FIRE), {r['ratio_lbfgs']:.1f} (L-BFGS),"
                     f" {r['ratio_overdamped']:.1f} (overdamped)",
                     flush=True,
                 )

@@ -16,7 +16,7 @@ DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]  # 1 : 1.4
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs"])
 def test_bidisperse_disks_jam_at_084_with_z_4(relaxer):
     """Frictionless bidisperse disks (1:1.4, 50:50, N = 256) jam at φ_J ≈ 0.84 with an
     isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003), whichever
@@ -59,6 +59,21 @@ def test_same_run_on_one_and_two_threads():
     assert [o[0] for o in out] == ["1", "2"] and out[0][1:] == out[1][1:]
 
 
+DETERMINISM_LBFGS = """
+import math, sesp
+run = sesp.pack(sesp.Shape.sesp(2, math.pi, 0.2), 24, seed=2, relaxer="lbfgs",
+                rigidity=False, until="onset", progress=False)
+t = run.table.drop("seconds")
+print(sesp.num_threads(), t.hash_rows().sum(), repr(run.frames["last"].poses.sum()))
+"""
+
+
+def test_lbfgs_same_run_on_one_and_two_threads():
+    """L-BFGS's dot products and line search are sums in body order: the same bits."""
+    out = outputs_by_threads(DETERMINISM_LBFGS)
+    assert [o[0] for o in out] == ["1", "2"] and out[0][1:] == out[1][1:]
+
+
 @pytest.mark.parametrize(
     "kwargs,name",
     [
@@ -66,6 +81,7 @@ def test_same_run_on_one_and_two_threads():
         ({"stiffness": 0}, "stiffness"),
         ({"stiffness": -1}, "stiffness"),
         ({"relaxer": "verlet"}, "relaxer"),
+        ({"relaxer": "lbfgs", "friction": 0.3}, "relaxer = 'lbfgs' with friction"),
         ({"counts": [3]}, "counts"),
         ({"phi_step": 0}, "phi_step"),
         ({"tolerance": float("nan")}, "tolerance"),
@@ -159,7 +175,7 @@ def _net_forces(frame, contacts):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs"])
 def test_semicircles_jam_hypostatic_and_at_rest(relaxer):
     """Frictionless semicircular arcs (n = 2, ψ = π, t = 0.2): the relaxations reach rest
     by the documented force criterion (checked here from the contact table), and the

@@ -46,7 +46,7 @@ from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 from .shape import Shape
 
-RELAXERS = ("fire", "fire-mass", "overdamped")
+RELAXERS = ("fire", "fire-mass", "overdamped", "lbfgs")
 #: the transitions a run can stop after, in the order the compression meets them
 UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
@@ -305,8 +305,13 @@ def pack(
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
             whose time step is stable by construction; on average 1.3x faster than
             ``"fire"`` over three seeds of 256 disks and of 100 semicircles, though
-            slower on one of them, docs/benchmarks.md) or
-            ``"overdamped"`` (velocity ∝ force; the energy never rises).
+            slower on one of them, docs/benchmarks.md),
+            ``"overdamped"`` (velocity ∝ force; the energy never rises) or ``"lbfgs"``
+            (quasi-Newton on the elastic energy, frictionless only; FIRE takes over
+            where the energy jumps. On smooth shapes, disks and n = 2 arcs, it is
+            1.5-4x faster than ``"fire"`` with onsets of the same mean; on flat faces
+            and cusps it leads into kinked states that stall and jam early, n = 8:
+            onsets 0.400, 0.408 against 0.437, 0.422. docs/benchmarks.md).
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -408,6 +413,12 @@ def pack(
             f"friction = {friction!r} is out of range: 0 <= friction <= {MAX_FRICTION:g} "
             f"(Coulomb μ; above {MAX_FRICTION:g} a spring at the Coulomb limit makes its "
             "contact's normal stiffness negative, docs/decisions.md)"
+        )
+    if relaxer == "lbfgs" and friction > 0:
+        raise ParameterError(
+            f"relaxer = 'lbfgs' with friction = {friction!r}: L-BFGS minimises an energy, "
+            "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
+            "'overdamped' with friction > 0"
         )
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)

@@ -142,7 +142,7 @@ class Scene:
             ``target_fraction`` or 0.1).
         target_fraction: a dispersion stops at this packing fraction (None: saturation).
         stiffness: Hertz k of a packing's contacts.
-        relaxer: ``"fire"``, ``"fire-mass"`` or ``"overdamped"`` (the damping of the
+        relaxer: ``"fire"``, ``"fire-mass"``, ``"overdamped"`` or ``"lbfgs"`` (the damping of the
             packing dynamics; see :func:`sesp.pack`).
         friction: Coulomb μ of a packing's contacts (0: frictionless, and no tangential
             state exists; > 0: a capped tangential spring per contact, and rigidity
@@ -242,6 +242,11 @@ class Scene:
             out.append(f"stiffness = {self.stiffness!r} must be finite and > 0")
         if self.relaxer not in RELAXERS:
             out.append(f"relaxer = {self.relaxer!r} must be one of {RELAXERS}")
+        elif self.relaxer == "lbfgs" and self.friction:
+            out.append(
+                f"relaxer = 'lbfgs' with friction = {self.friction!r}: L-BFGS needs "
+                "forces that derive from an energy (frictionless); use 'fire'"
+            )
         if not (isinstance(self.replicas, int) and self.replicas >= 1):
             out.append(f"replicas = {self.replicas!r} must be an integer >= 1")
         if not (isinstance(self.seed, int) and 0 <= self.seed < 2**63):

@@ -60,7 +60,12 @@ fn cusps_and_corners_in_deep_contact_relax_step_by_step() {
     ];
     let species: Vec<u32> = (0..12).map(|k| k % 2).collect();
     let pbox = PeriodicBox::new(8.0, 8.0).unwrap();
-    for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
+    for relaxer in [
+        Relaxer::Overdamped,
+        Relaxer::Fire,
+        Relaxer::FireMass,
+        Relaxer::Lbfgs,
+    ] {
         let run = |steps: u64| {
             let mut sys = System {
                 shapes: &shapes,

@@ -903,12 +903,13 @@ fn pack<'py>(
         "overdamped" => Relaxer::Overdamped,
         "fire" => Relaxer::Fire,
         "fire-mass" => Relaxer::FireMass,
+        "lbfgs" => Relaxer::Lbfgs,
         other => {
             return Err(param(
                 py,
                 "relaxer",
                 format!("{other:?}"),
-                "one of \"fire\", \"fire-mass\", \"overdamped\"",
+                "one of \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
             ))
         }
     };

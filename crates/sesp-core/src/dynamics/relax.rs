@@ -44,6 +44,10 @@ pub enum Relaxer {
     /// preconditioner, see [`masses`]): bodies held by soft contacts move on their own
     /// time scale instead of the stiffest contact's.
     FireMass,
+    /// L-BFGS on the elastic energy (frictionless only): quasi-Newton directions from
+    /// the last few steps' force changes, a backtracking (Armijo) line search, and the
+    /// same `max_move` cap.
+    Lbfgs,
 }
 
 /// Settings of a relaxation.
@@ -202,6 +206,9 @@ impl Stall {
 }
 
 type Net = Vec<super::forces::PairContact>;
+
+/// One L-BFGS memory pair: the step s, the force change y (old − new), 1 / (s · y).
+type Pair = (Vec<[f64; 3]>, Vec<[f64; 3]>, f64);
 
 /// The tangential state a trial step starts from: the accepted springs and the poses
 /// they were updated at.
@@ -407,7 +414,124 @@ pub fn relax_from(
     let mut steps = 0u64;
     let mut stall = Stall::new(spec.stall_window);
     let mut stalled = false;
-    match spec.relaxer {
+    let mut relaxer = spec.relaxer;
+    if relaxer == Relaxer::Lbfgs {
+        if spec.friction > 0.0 {
+            return Err(SespError::invalid(
+                "relaxer",
+                "lbfgs",
+                "fire, fire-mass or overdamped when friction > 0 \
+                 (L-BFGS needs forces that derive from an energy)",
+            ));
+        }
+        let stiff = |f: &Forces| {
+            let depth = f.max_depth.max(1e-3 * spec.max_move);
+            1.5 * k * depth.sqrt() * 6.0 * 2.0
+        };
+        let dot = |a: &[[f64; 3]], b: &[[f64; 3]]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+                .sum()
+        };
+        const MEMORY: usize = 8;
+        // halvings before a step is taken as blocked by a jump of the energy
+        const LINE_SEARCH: usize = 12;
+        let mut hist: std::collections::VecDeque<Pair> = std::collections::VecDeque::new();
+        let mut fg = generalised(&f, &g, &turns);
+        while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+            if stall.update(steps, &f, &r) {
+                stalled = true;
+                break;
+            }
+            // two-loop recursion on the force (minus the gradient): d = H F
+            let mut q = fg.clone();
+            let mut alphas = Vec::with_capacity(hist.len());
+            for (sv, yv, rho) in hist.iter().rev() {
+                let a = rho * dot(sv, &q);
+                for (qi, yi) in q.iter_mut().zip(yv) {
+                    for d in 0..3 {
+                        qi[d] -= a * yi[d];
+                    }
+                }
+                alphas.push(a);
+            }
+            let gamma = match hist.back() {
+                Some((sv, yv, _)) => dot(sv, yv) / dot(yv, yv).max(f64::MIN_POSITIVE),
+                None => 1.0 / stiff(&f),
+            };
+            q.iter_mut()
+                .for_each(|a| a.iter_mut().for_each(|x| *x *= gamma));
+            for ((sv, yv, rho), a) in hist.iter().zip(alphas.iter().rev()) {
+                let b = rho * dot(yv, &q);
+                for (qi, si) in q.iter_mut().zip(sv) {
+                    for d in 0..3 {
+                        qi[d] += (a - b) * si[d];
+                    }
+                }
+            }
+            let mut dir = q;
+            let mut slope = dot(&fg, &dir);
+            if !(slope > 0.0 && slope.is_finite()) {
+                // not downhill: forget the history, take a plain force step
+                hist.clear();
+                let s0 = 1.0 / stiff(&f);
+                dir = fg
+                    .iter()
+                    .map(|a| [a[0] * s0, a[1] * s0, a[2] * s0])
+                    .collect();
+                slope = dot(&fg, &dir);
+            }
+            let speed = point_speed(&dir, &g, &r);
+            let mut step = 1.0f64.min(spec.max_move / speed.max(1e-300));
+            let mut accepted = false;
+            for _ in 0..LINE_SEARCH {
+                let trial = advance(&sys.poses, &dir, &g, step);
+                let old = std::mem::replace(&mut sys.poses, trial);
+                let (f2, nc2, net2, _) = evaluate(sys, k, &mut list, &tan)?;
+                steps += 1;
+                if f2.energy <= f.energy - 1e-4 * step * slope
+                    || (f2.energy <= f.energy && step * slope <= 1e-14 * f.energy)
+                {
+                    let fg2 = generalised(&f2, &g, &turns);
+                    let sv: Vec<[f64; 3]> = dir
+                        .iter()
+                        .map(|a| [a[0] * step, a[1] * step, a[2] * step])
+                        .collect();
+                    let yv: Vec<[f64; 3]> = fg
+                        .iter()
+                        .zip(&fg2)
+                        .map(|(a, b)| [a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+                        .collect();
+                    let sy = dot(&sv, &yv);
+                    if sy > 0.0 && sy.is_finite() {
+                        if hist.len() == MEMORY {
+                            hist.pop_front();
+                        }
+                        hist.push_back((sv, yv, 1.0 / sy));
+                    }
+                    f = f2;
+                    nc = nc2;
+                    net = net2;
+                    fg = fg2;
+                    accepted = true;
+                    break;
+                }
+                sys.poses = old;
+                step *= 0.5;
+            }
+            wrap(sys);
+            if !accepted {
+                // The energy jumps where a concave pair's second contact appears (at
+                // the depth swing, not at zero): every step along the force climbs,
+                // and the force balance lies past the jump, where no energy descent
+                // leads. FIRE, which follows forces only, takes over from here.
+                relaxer = Relaxer::Fire;
+                break;
+            }
+        }
+    }
+    match relaxer {
         Relaxer::Overdamped => {
             // dt in units where a unit force moves a body by dt; start where the
             // largest force moves a point by max_move, then adapt.
@@ -454,7 +578,7 @@ pub fn relax_from(
         }
         Relaxer::Fire | Relaxer::FireMass => {
             let (n_min, f_inc, f_dec, alpha0, f_alpha) = (5u32, 1.1, 0.5, 0.1, 0.99);
-            let precondition = spec.relaxer == Relaxer::FireMass;
+            let precondition = relaxer == Relaxer::FireMass;
             let mut v = vec![[0.0f64; 3]; sys.poses.len()];
             // Plain FIRE: unit mass per q; a contact of stiffness K oscillates with
             // period 2π / √K, K ≤ 1.5 k √δ per contact, so dt is capped from the
@@ -550,6 +674,7 @@ pub fn relax_from(
                 steps += 1;
             }
         }
+        Relaxer::Lbfgs => {}
     }
     let converged = stalled || at_rest(&f, &r, spec, nc, area);
     Ok(RelaxOutcome {
@@ -638,7 +763,12 @@ mod tests {
         // 30 disks piled in a corner of a roomy box: deep overlaps, some coincident-ish
         let shapes = [Shape::disk(0.5).unwrap()];
         let species = vec![0u32; 30];
-        for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
+        for relaxer in [
+            Relaxer::Overdamped,
+            Relaxer::Fire,
+            Relaxer::FireMass,
+            Relaxer::Lbfgs,
+        ] {
             let mut sys = System {
                 shapes: &shapes,
                 species: &species,
@@ -677,7 +807,7 @@ mod tests {
                     poses,
                     pbox: PeriodicBox::new(side, side).unwrap(),
                 };
-                for relaxer in [Relaxer::Fire, Relaxer::FireMass] {
+                for relaxer in [Relaxer::Fire, Relaxer::FireMass, Relaxer::Lbfgs] {
                     let mut sys = sys.clone();
                     let spec = RelaxSpec {
                         dt_factor,
@@ -704,7 +834,12 @@ mod tests {
         // Crossing centre lines (turned and shifted) separate, and so does the perfectly
         // nested pair (the same way round, shifted by half a thickness into the
         // opening: the whole crescent overlaps, pushed apart at both tips).
-        for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
+        for relaxer in [
+            Relaxer::Overdamped,
+            Relaxer::Fire,
+            Relaxer::FireMass,
+            Relaxer::Lbfgs,
+        ] {
             for b in [
                 Pose::new(3.3, 3.2, 1.3),
                 Pose::new(3.6, 2.4, 2.5),
@@ -871,5 +1006,76 @@ mod tests {
         assert!(top <= 2.0 + 1e-9, "largest eigenvalue {top}");
         // and the bound is not loose by orders of magnitude (it is the right scale)
         assert!(top > 0.5, "largest eigenvalue {top}");
+    }
+
+    #[test]
+    fn lbfgs_refuses_friction_and_descends_on_disks() {
+        let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
+        let species: Vec<u32> = (0..30).map(|k| k % 2).collect();
+        let sys = System {
+            shapes: &shapes,
+            species: &species,
+            poses: pile(),
+            pbox: PeriodicBox::new(12.0, 12.0).unwrap(),
+        };
+        let frictional = RelaxSpec {
+            friction: 0.3,
+            ..spec(Relaxer::Lbfgs)
+        };
+        let err = relax(&mut sys.clone(), &frictional)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("relaxer"), "{err}");
+        // Disks have one contact per pair, so the energy has no jumps and L-BFGS never
+        // hands over to FIRE: its energy falls at every evaluation it accepts, and it
+        // needs fewer evaluations than FIRE to the same rest.
+        let mut last = f64::INFINITY;
+        for steps in [1u64, 2, 4, 8, 16, 32, 64, 128] {
+            let mut s = sys.clone();
+            let out = relax(
+                &mut s,
+                &RelaxSpec {
+                    max_steps: steps,
+                    ..spec(Relaxer::Lbfgs)
+                },
+            )
+            .unwrap();
+            assert!(
+                out.forces.energy <= last,
+                "{steps}: {} > {last}",
+                out.forces.energy
+            );
+            last = out.forces.energy;
+        }
+        // A jammed state (36 bidisperse disks at φ ≈ 1) is where L-BFGS pays: fewer
+        // force evaluations than FIRE to the same rest criterion.
+        let dense: Vec<Pose> = (0..36)
+            .map(|k| {
+                let j = (k * 7919 % 36) as f64 * 0.013;
+                Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
+            })
+            .collect();
+        let species: Vec<u32> = (0..36).map(|k| k % 2).collect();
+        let jammed = System {
+            shapes: &shapes,
+            species: &species,
+            poses: dense,
+            pbox: PeriodicBox::new(6.3, 6.3).unwrap(),
+        };
+        let (mut a, mut b) = (jammed.clone(), jammed.clone());
+        let lbfgs = relax(&mut a, &spec(Relaxer::Lbfgs)).unwrap();
+        let fire = relax(&mut b, &spec(Relaxer::Fire)).unwrap();
+        assert!(lbfgs.converged && fire.converged);
+        assert!(
+            lbfgs.forces.max_depth > 1e-3,
+            "jammed: {}",
+            lbfgs.forces.max_depth
+        );
+        assert!(
+            lbfgs.steps < fire.steps,
+            "{} >= {}",
+            lbfgs.steps,
+            fire.steps
+        );
     }
 }
