@@ -68,6 +68,19 @@ print(sesp.num_threads(), t.hash_rows().sum(), repr(run.frames["last"].poses.sum
 """
 
 
+def test_lbfgs_warns_on_flat_faces_and_cusps():
+    for n in (0.5, 8):
+        with pytest.warns(UserWarning, match="lbfgs"):
+            sesp.pack(
+                sesp.Shape.sesp(n, math.pi, 0.2),
+                16,
+                relaxer="lbfgs",
+                phi_max=0.12,
+                rigidity=False,
+                progress=False,
+            )
+
+
 def test_lbfgs_same_run_on_one_and_two_threads():
     """L-BFGS's dot products and line search are sums in body order: the same bits."""
     out = outputs_by_threads(DETERMINISM_LBFGS)

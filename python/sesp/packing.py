@@ -33,6 +33,7 @@ import json
 import math
 import pickle
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -265,6 +266,14 @@ def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_s
     return start
 
 
+def _smooth(shape) -> bool:
+    """Whether L-BFGS is measured to work on the shape: disks and n = m = 2 arcs."""
+    p = shape.params
+    return p["kind"] == "disk" or (
+        p["kind"] == "sesp" and p["n"] == 2 and p["m"] == 2 and p["aspect"] == 1
+    )
+
+
 def pack(
     shapes,
     counts,
@@ -419,6 +428,14 @@ def pack(
             f"relaxer = 'lbfgs' with friction = {friction!r}: L-BFGS minimises an energy, "
             "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
+        )
+    if relaxer == "lbfgs" and not all(_smooth(s) for s in shapes):
+        warnings.warn(
+            "relaxer = 'lbfgs' is measured on disks and circular arcs (n = 2) only: on "
+            "flat faces (large n) and cusps (n < 1) its steps lead into kinked states that "
+            "stall and count as jammed early (docs/benchmarks.md); 'fire' is the safe choice",
+            UserWarning,
+            stacklevel=2,
         )
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
