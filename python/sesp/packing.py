@@ -318,9 +318,9 @@ def pack(
             ``"overdamped"`` (velocity ∝ force; the energy never rises) or ``"lbfgs"``
             (quasi-Newton on the elastic energy, frictionless only; FIRE takes over
             where the energy jumps. On smooth shapes, disks and n = 2 arcs, it is
-            1.5-4x faster than ``"fire"`` with onsets of the same mean; on flat faces
-            and cusps it leads into kinked states that stall and jam early, n = 8:
-            onsets 0.400, 0.408 against 0.437, 0.422. docs/benchmarks.md).
+            1.5-4x faster than ``"fire"`` with onsets of the same mean; on every other n
+            measured (0.5, 4, 8) it is slower or jams early, e.g. n = 8 onsets 0.400,
+            0.408 against 0.437, 0.422, and ``pack`` warns. docs/benchmarks.md).
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -431,9 +431,9 @@ def pack(
         )
     if relaxer == "lbfgs" and not all(_smooth(s) for s in shapes):
         warnings.warn(
-            "relaxer = 'lbfgs' is measured on disks and circular arcs (n = 2) only: on "
-            "flat faces (large n) and cusps (n < 1) its steps lead into kinked states that "
-            "stall and count as jammed early (docs/benchmarks.md); 'fire' is the safe choice",
+            "relaxer = 'lbfgs' is measured to work on disks and circular arcs (n = 2) only: "
+            "for n = 0.5, 4 and 8 it was slower or led into kinked states that stall and "
+            "count as jammed early (docs/benchmarks.md); 'fire' is the safe choice",
             UserWarning,
             stacklevel=2,
         )

@@ -1,4 +1,4 @@
-//! Relaxation to rest: overdamped dynamics, FIRE, or FIRE with a mass per body.
+//! Relaxation to rest: overdamped dynamics, FIRE, FIRE with a mass per body, or L-BFGS.
 //!
 //! Coordinates are q = (x, y, g θ) per body, g its radius of gyration about the origin,
 //! so a unit mobility in q moves translation and rotation on the same time scale
@@ -12,6 +12,15 @@
 //! Jacobi preconditioner, [`masses`]), under which every contact network is stable
 //! below one fixed step, so bodies held only by soft contacts are not slowed to the
 //! stiffest contact's pace.
+//!
+//! L-BFGS ([`Relaxer::Lbfgs`], frictionless only) minimises the elastic energy with
+//! quasi-Newton directions from the last eight steps; near jamming, where FIRE creeps
+//! along soft directions for 10⁴–10⁵ steps, it needs 2–3× fewer force evaluations on
+//! disks and circular arcs (docs/benchmarks.md). The energy is not smooth everywhere: a
+//! concave pair's second contact appears at the depth swing, not at zero depth, so the
+//! energy jumps there, and the force balance can lie just past a jump, where no descent
+//! leads. When a line search finds no lower energy in 12 halvings, FIRE (which follows
+//! forces only) takes over for the rest of that relaxation.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
