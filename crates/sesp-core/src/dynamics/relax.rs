@@ -15,7 +15,7 @@
 //!
 //! L-BFGS ([`Relaxer::Lbfgs`], frictionless only) minimises the elastic energy with
 //! quasi-Newton directions from the last eight steps; near jamming, where FIRE creeps
-//! along soft directions for 10⁴–10⁵ steps, it needs 2–3× fewer force evaluations on
+//! along soft directions for 10⁴–10⁵ steps, it needs 2–5× fewer force evaluations on
 //! disks and circular arcs (docs/benchmarks.md). The energy is not smooth everywhere: a
 //! concave pair's second contact appears at the depth swing, not at zero depth, so the
 //! energy jumps there, and the force balance can lie just past a jump, where no descent
@@ -309,6 +309,22 @@ fn point_speed(v: &[[f64; 3]], g: &[f64], r: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Σ over bodies of a · b in q-space, summed in body order (the same bits whatever the
+/// thread count).
+fn dot(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+        .sum()
+}
+
+/// Stiffness bound K of the stiffest contact for FIRE's and L-BFGS's step scale: 12 ×
+/// its normal stiffness 1.5 k √δ (six contacts, both sides), δ at least 1e-3 `max_move`.
+fn stiffest(f: &Forces, k: f64, max_move: f64) -> f64 {
+    let depth = f.max_depth.max(1e-3 * max_move);
+    1.5 * k * depth.sqrt() * 6.0 * 2.0
+}
+
 /// Generalised forces (F, τ / g); bodies that do not `turn` get no rotational part.
 fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
     f.force
@@ -433,16 +449,7 @@ pub fn relax_from(
                  (L-BFGS needs forces that derive from an energy)",
             ));
         }
-        let stiff = |f: &Forces| {
-            let depth = f.max_depth.max(1e-3 * spec.max_move);
-            1.5 * k * depth.sqrt() * 6.0 * 2.0
-        };
-        let dot = |a: &[[f64; 3]], b: &[[f64; 3]]| -> f64 {
-            a.iter()
-                .zip(b)
-                .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-                .sum()
-        };
+        let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
         const MEMORY: usize = 8;
         // halvings before a step is taken as blocked by a jump of the energy
         const LINE_SEARCH: usize = 12;
@@ -593,10 +600,7 @@ pub fn relax_from(
             // period 2π / √K, K ≤ 1.5 k √δ per contact, so dt is capped from the
             // stiffest (`dt_factor` of 1 / √(12 K)). With masses (see [`masses`]) the
             // bound is √2 whatever the contacts, and `dt_factor` is the cap itself.
-            let stiff = |f: &Forces| {
-                let depth = f.max_depth.max(1e-3 * spec.max_move);
-                1.5 * k * depth.sqrt() * 6.0 * 2.0
-            };
+            let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
             let cap = |f: &Forces| {
                 if precondition {
                     spec.dt_factor
@@ -622,11 +626,7 @@ pub fn relax_from(
                     break;
                 }
                 let fg = generalised(&f, &g, &turns);
-                let p: f64 = v
-                    .iter()
-                    .zip(&fg)
-                    .map(|(a, b)| a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-                    .sum();
+                let p = dot(&v, &fg);
                 if p > 0.0 {
                     // Mixing in mass-weighted coordinates (y = √m z): |v_y| and |F_y|.
                     let vn = v
@@ -755,6 +755,17 @@ mod tests {
     }
 
     /// 30 bodies piled in a corner: deep overlaps, some nearly coincident.
+    /// 36 bidisperse disks (radii 0.5, 0.7) jittered on a 6 × 6 grid of spacing 1.05: a
+    /// dense disordered state (φ ≈ 1 in a 6.3 box).
+    fn dense() -> Vec<Pose> {
+        (0..36)
+            .map(|k| {
+                let j = (k * 7919 % 36) as f64 * 0.013;
+                Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
+            })
+            .collect()
+    }
+
     fn pile() -> Vec<Pose> {
         (0..30)
             .map(|k| {
@@ -802,12 +813,7 @@ mod tests {
         // rest, from deep overlaps (a pile) and from a dense disordered state (φ ≈ 1)
         let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
         for dt_factor in [1.0 / 0.74, 3.0] {
-            let dense: Vec<Pose> = (0..36)
-                .map(|k| {
-                    let j = (k * 7919 % 36) as f64 * 0.013;
-                    Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
-                })
-                .collect();
+            let dense = dense();
             for (poses, side) in [(pile(), 12.0), (dense, 6.3)] {
                 let species: Vec<u32> = (0..poses.len() as u32).map(|k| k % 2).collect();
                 let sys = System {
@@ -875,12 +881,7 @@ mod tests {
         // force and torque (tangential ones included) below the criterion, no spring
         // outside the cone, and the overdamped energy (springs included) never rising
         let shapes = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
-        let dense: Vec<Pose> = (0..36)
-            .map(|k| {
-                let j = (k * 7919 % 36) as f64 * 0.013;
-                Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
-            })
-            .collect();
+        let dense = dense();
         let species: Vec<u32> = (0..36).map(|k| k % 2).collect();
         for relaxer in [Relaxer::Overdamped, Relaxer::Fire, Relaxer::FireMass] {
             let mut sys = System {
@@ -1058,12 +1059,7 @@ mod tests {
         }
         // A jammed state (36 bidisperse disks at φ ≈ 1) is where L-BFGS pays: fewer
         // force evaluations than FIRE to the same rest criterion.
-        let dense: Vec<Pose> = (0..36)
-            .map(|k| {
-                let j = (k * 7919 % 36) as f64 * 0.013;
-                Pose::new(1.05 * (k % 6) as f64 + j, 1.05 * (k / 6) as f64 - j, 0.0)
-            })
-            .collect();
+        let dense = dense();
         let species: Vec<u32> = (0..36).map(|k| k % 2).collect();
         let jammed = System {
             shapes: &shapes,
