@@ -383,6 +383,23 @@ fn arc_bounds(a: &PlacedArc, b: &PlacedArc, dv: [f64; 2], d: f64) -> (f64, f64) 
     (lo, hi)
 }
 
+/// The fat arcs of nodes `na` and `nb` (b's mapped by `rel`), with their ends: the run's
+/// end vertices, which lie on the circle (it is drawn through them) at the sweep's ends.
+#[inline]
+fn placed_arcs(na: &Node, nb: &Node, rel: &Rel) -> (PlacedArc, PlacedArc) {
+    let a = PlacedArc {
+        arc: na.arc,
+        p: na.p,
+        q: na.q,
+    };
+    let b = PlacedArc {
+        arc: nb.arc.placed(rel),
+        p: rel.apply(nb.p),
+        q: rel.apply(nb.q),
+    };
+    (a, b)
+}
+
 /// What two nodes' fat arcs tell (b's mapped by `rel`): `Some(false)` when the runs are
 /// certainly farther apart than `margin`, `Some(true)` (asked only when `accept`) when
 /// they certainly come closer, None when the arcs cannot tell.
@@ -399,16 +416,7 @@ fn arc_verdict(na: &Node, nb: &Node, rel: &Rel, margin: f64, accept: bool) -> Op
     if cd - bands >= margin + ARC_GAP {
         return Some(false);
     }
-    let a = PlacedArc {
-        arc: aa,
-        p: na.p,
-        q: na.q,
-    };
-    let b = PlacedArc {
-        arc: ab,
-        p: rel.apply(nb.p),
-        q: rel.apply(nb.q),
-    };
+    let (a, b) = placed_arcs(na, nb, rel);
     let (lo, hi) = arc_bounds(&a, &b, [dx, dy], d);
     if lo - bands >= margin + ARC_GAP {
         Some(false)
@@ -826,6 +834,73 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The arcs' distance bounds, widened by both bands, must bracket the true distance
+    /// of the two runs. The bounds take the run's end vertices for the arc's ends, which
+    /// holds only while the circle passes through them: a trial that refit the centre
+    /// (a narrower annulus) broke that, and this test failed at once (a lower bound of
+    /// 0.92 − 0.10 for runs 0.82 apart), and of 50 000 near-contact n = 4 poses one
+    /// overlapping by 0.001 was called apart.
+    #[test]
+    fn arc_bounds_bracket_the_distance_of_the_runs() {
+        let shapes = [
+            lame(0.5, 300, 1.0),
+            lame(4.0, 300, 1.5),
+            lame(8.0, 250, 3.0),
+            arc(150, 1.0),
+        ];
+        let mut seed: u64 = 12345;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for a in &shapes {
+            for b in &shapes {
+                let (ta, tb) = (CapsuleTree::new(a), CapsuleTree::new(b));
+                let arcs = |t: &CapsuleTree| -> Vec<usize> {
+                    (0..t.nodes.len())
+                        .filter(|&k| t.nodes[k].arc.band.is_finite())
+                        .collect()
+                };
+                let (ka, kb) = (arcs(&ta), arcs(&tb));
+                for _ in 0..400 {
+                    let na = &ta.nodes[ka[(uniform() * ka.len() as f64) as usize]];
+                    let nb = &tb.nodes[kb[(uniform() * kb.len() as f64) as usize]];
+                    // place b's run near a's: its chord's middle at a's, plus up to 0.3
+                    let angle = std::f64::consts::TAU * uniform();
+                    let turned = Rel::new(&Pose::new(0.0, 0.0, angle)).apply(nb.mid);
+                    let rel = Rel::new(&Pose::new(
+                        na.mid[0] - turned[0] + 0.6 * uniform() - 0.3,
+                        na.mid[1] - turned[1] + 0.6 * uniform() - 0.3,
+                        angle,
+                    ));
+                    let run = |t: &[[[f64; 2]; 2]], n: &Node| {
+                        t[n.first as usize..(n.first + n.len) as usize].to_vec()
+                    };
+                    let truth = run(a, na)
+                        .iter()
+                        .flat_map(|sa| {
+                            run(b, nb).into_iter().map(move |sb| {
+                                segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]))
+                            })
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                        .sqrt();
+                    let (pa, pb) = placed_arcs(na, nb, &rel);
+                    let dv = [pb.arc.c[0] - pa.arc.c[0], pb.arc.c[1] - pa.arc.c[1]];
+                    let (lo, hi) = arc_bounds(&pa, &pb, dv, dv[0].hypot(dv[1]));
+                    let bands = na.arc.band + nb.arc.band;
+                    assert!(lo - bands <= truth + 1e-9, "lower {lo} - {bands} > {truth}");
+                    assert!(hi + bands >= truth - 1e-9, "upper {hi} + {bands} < {truth}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 16 * 400);
     }
 
     /// Rings and half rings about one centre (identical poses, nested rings): the arcs'
