@@ -5,6 +5,8 @@ poses, in the same run, and prints the ratios (one core and two threads).
 
 Shapely is given its best case: the fixed particle prepared once, the moving one
 placed with a vectorised coordinate transform (not timed), ``intersects`` vectorised.
+A second shapely column also times that placement, which a shapely user starting from
+poses, as sesp.overlaps does, has to pay: it is the end-to-end comparison.
 """
 
 from __future__ import annotations
@@ -66,15 +68,18 @@ def best_of(fn, repeat=5):
 CHUNK = 20_000
 
 
-def shapely_time(ga, gb0, poses) -> float:
+def shapely_time(ga, gb0, poses) -> tuple[float, float]:
     """Seconds for shapely's prepared ``intersects`` of ``ga`` with ``gb0`` at every pose,
-    in chunks of :data:`CHUNK` placed polygons (best of 3 per chunk, summed)."""
-    total = 0.0
+    and for placing ``gb0`` at every pose, in chunks of :data:`CHUNK` placed polygons
+    (best of 3 per chunk, summed)."""
+    test = place = 0.0
     for k in range(0, len(poses), CHUNK):
-        gb = placed_many(gb0, poses[k : k + CHUNK])
-        total += best_of(lambda gb=gb: shapely.intersects(ga, gb), repeat=3)
+        chunk = poses[k : k + CHUNK]
+        place += best_of(lambda chunk=chunk: placed_many(gb0, chunk), repeat=3)
+        gb = placed_many(gb0, chunk)
+        test += best_of(lambda gb=gb: shapely.intersects(ga, gb), repeat=3)
         del gb
-    return total
+    return test, place
 
 
 def one_core() -> None:
@@ -127,19 +132,21 @@ def main() -> None:
     )
     print(
         "| n | psi | sesp 1 thread (us/test) | sesp 2 threads | speed-up 1->2 | "
-        "shapely prepared (us/test) | sesp/shapely (1 thread) |"
+        "shapely prepared (us/test) | sesp/shapely (1 thread) | "
+        "shapely place + test (us/test) | sesp/shapely end to end |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for n, psi in [(0.5, 0.0), (2, 0.0), (2, math.pi), (8, math.pi)]:
         s = sesp.Shape.sesp(n, psi, 0.1)
         poses = near_contact(s, args.pairs, rng)
         ga = shapely_shape(s)
         shapely.prepare(ga)
-        t_sh = shapely_time(ga, shapely_shape(s), poses) / args.pairs
+        t_sh, t_place = (t / args.pairs for t in shapely_time(ga, shapely_shape(s), poses))
         t1, t2 = per[(float(n), float(psi), 1)], per[(float(n), float(psi), 2)]
         print(
             f"| {n:g} | {psi / math.pi:g}π | {t1 * 1e6:.3f} | {t2 * 1e6:.3f} | {t1 / t2:.2f}x | "
-            f"{t_sh * 1e6:.2f} | {t_sh / t1:.0f}x |"
+            f"{t_sh * 1e6:.2f} | {t_sh / t1:.0f}x | {(t_sh + t_place) * 1e6:.2f} | "
+            f"{(t_sh + t_place) / t1:.0f}x |"
         )
 
 
