@@ -723,6 +723,19 @@ mod tests {
         v.windows(2).map(|w| [w[0], w[1]]).collect()
     }
 
+    /// Smallest centre-line distance between the segments `a` and `b` (b mapped by
+    /// `rel`), by trying every pair: the reference the tree walks are checked against.
+    fn brute_distance(a: &[[[f64; 2]; 2]], b: &[[[f64; 2]; 2]], rel: &Rel) -> f64 {
+        a.iter()
+            .flat_map(|sa| {
+                b.iter().map(move |sb| {
+                    segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]))
+                })
+            })
+            .fold(f64::INFINITY, f64::min)
+            .sqrt()
+    }
+
     #[test]
     fn every_arc_band_holds_its_run_both_ways() {
         for segs in [
@@ -878,18 +891,10 @@ mod tests {
                         na.mid[1] - turned[1] + 0.6 * uniform() - 0.3,
                         angle,
                     ));
-                    let run = |t: &[[[f64; 2]; 2]], n: &Node| {
-                        t[n.first as usize..(n.first + n.len) as usize].to_vec()
-                    };
-                    let truth = run(a, na)
-                        .iter()
-                        .flat_map(|sa| {
-                            run(b, nb).into_iter().map(move |sb| {
-                                segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]))
-                            })
-                        })
-                        .fold(f64::INFINITY, f64::min)
-                        .sqrt();
+                    fn run<'t>(t: &'t [[[f64; 2]; 2]], n: &Node) -> &'t [[[f64; 2]; 2]] {
+                        &t[n.first as usize..(n.first + n.len) as usize]
+                    }
+                    let truth = brute_distance(run(a, na), run(b, nb), &rel);
                     let (pa, pb) = placed_arcs(na, nb, &rel);
                     let dv = [pb.arc.c[0] - pa.arc.c[0], pb.arc.c[1] - pa.arc.c[1]];
                     let (lo, hi) = arc_bounds(&pa, &pb, dv, dv[0].hypot(dv[1]));
@@ -922,15 +927,7 @@ mod tests {
                 let (ta, tb) = (CapsuleTree::new(a), CapsuleTree::new(b));
                 for angle in [0.0, 1e-12, 0.5, std::f64::consts::PI] {
                     let rel = Rel::new(&Pose::new(0.0, 0.0, angle));
-                    let brute = a
-                        .iter()
-                        .flat_map(|sa| {
-                            b.iter().map(move |sb| {
-                                segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]))
-                            })
-                        })
-                        .fold(f64::INFINITY, f64::min)
-                        .sqrt();
+                    let brute = brute_distance(a, b, &rel);
                     for margin in [0.05, 0.099, 0.101, 0.2] {
                         let hit = find_near(&ta, &tb, &rel, margin, true, |_, _, _| true);
                         assert_eq!(
@@ -982,14 +979,7 @@ mod tests {
             let x = -2.5 + 5.0 * ((k * 37) % 200) as f64 / 200.0;
             let y = -2.5 + 5.0 * ((k * 91) % 200) as f64 / 200.0;
             let rel = Rel::new(&Pose::new(x, y, 0.1 * k as f64));
-            let mut brute = f64::INFINITY;
-            for sa in &a {
-                for sb in &b {
-                    let d = segment_segment_d2(sa[0], sa[1], rel.apply(sb[0]), rel.apply(sb[1]));
-                    brute = brute.min(d);
-                }
-            }
-            let brute = brute.sqrt();
+            let brute = brute_distance(&a, &b, &rel);
             assert!((min_distance(&ta, &tb, &rel) - brute).abs() < 1e-12);
             for margin in [0.05, 0.3] {
                 let hit = find_near(&ta, &tb, &rel, margin, true, |_, _, _| true);
