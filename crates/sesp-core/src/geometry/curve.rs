@@ -15,17 +15,25 @@
 use super::superellipse::Superellipse;
 use std::f64::consts::TAU;
 
-/// The exact centre line of a SeSP, parametrised by the polar angle φ, with the polar
-/// angle of every polyline vertex (increasing; unwrapped past 2π for closed rings).
+/// The exact centre line of a SeSP, parametrised by the polar angle φ, or by the paper's
+/// parametric angle θ where the curve has corners or cusps (n, m ≤ 1: there
+/// x = A sgn(cos θ)|cos θ|^(2/n) has exponents ≥ 2 and finite derivatives, while r(φ)
+/// has r′ ∝ |φ|^(n−1), infinite at a cusp), with the parameter of every polyline vertex
+/// (increasing; unwrapped past 2π for closed rings). Both angles are the same on the
+/// axes, so the axis points sit at multiples of π/2 either way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
     curve: Superellipse,
+    /// Whether the parameter is the parametric angle θ (else the polar angle φ).
+    parametric: bool,
     polar: Vec<f64>,
     closed: bool,
     /// The curve is the unit circle (n = m = 2, A = 1): r = 1 exactly, no powers.
     circle: bool,
     /// Largest distance of the curve from its polyline (the sampling tolerance).
     pub chord_error: f64,
+    /// Vertices at a corner or cusp of the curve ([`Chart::kink`]), increasing.
+    kinks: Vec<usize>,
 }
 
 /// A point of a centre line with its first and second derivative in the parameter.
@@ -42,9 +50,19 @@ pub struct Jet {
 impl Chart {
     /// The chart of `vertices` sampled from `curve` (vertices ordered by polar angle).
     pub fn new(curve: Superellipse, vertices: &[[f64; 2]], closed: bool, tol: f64) -> Self {
+        let parametric = curve.n <= 1.0 && curve.m <= 1.0;
         let mut polar: Vec<f64> = Vec::with_capacity(vertices.len());
         for v in vertices {
-            let mut a = v[1].atan2(v[0]);
+            // cos θ = sgn(x)|x/A|^(n/2), sin θ = sgn(y)|y|^(m/2)
+            let (cy, cx) = if parametric {
+                (
+                    v[1].signum() * v[1].abs().powf(0.5 * curve.m),
+                    v[0].signum() * (v[0] / curve.aspect).abs().powf(0.5 * curve.n),
+                )
+            } else {
+                (v[1], v[0])
+            };
+            let mut a = cy.atan2(cx);
             if let Some(&prev) = polar.last() {
                 while a < prev - 1e-12 {
                     a += TAU;
@@ -54,13 +72,24 @@ impl Chart {
             }
             polar.push(a);
         }
-        Chart {
+        let mut chart = Chart {
             circle: curve.n == 2.0 && curve.m == 2.0 && curve.aspect == 1.0,
             curve,
+            parametric,
             polar,
             closed,
             chord_error: tol,
-        }
+            kinks: Vec::new(),
+        };
+        chart.kinks = (0..chart.polar.len())
+            .filter(|&k| chart.kink(k as i64).is_some())
+            .collect();
+        chart
+    }
+
+    /// The vertices at corners or cusps of the curve, increasing.
+    pub fn kinks(&self) -> &[usize] {
+        &self.kinks
     }
 
     /// Polar angle of vertex `k`; for closed rings any integer k (periodic, unwrapped).
@@ -89,6 +118,35 @@ impl Chart {
                 hi >= n - 1,
             )
         }
+    }
+
+    /// Vertex `k`'s corner or cusp exponent, if it has one: at the axis points the curve
+    /// |x/A|ⁿ + |y|ᵐ = 1 is kinked where the exponent of the vanishing coordinate is at
+    /// most 1 (m at φ = 0, π; n at φ = ±π/2): a corner for 1, a cusp below. Every axis
+    /// point inside the sector is a vertex (the sampling is quadrant by quadrant).
+    pub fn kink(&self, k: i64) -> Option<f64> {
+        let phi = self.vertex_param(k);
+        let quarter = phi / std::f64::consts::FRAC_PI_2;
+        let q = quarter.round();
+        if (quarter - q).abs() > 1e-12 {
+            return None;
+        }
+        let e = if (q as i64).rem_euclid(2) == 0 {
+            self.curve.m
+        } else {
+            self.curve.n
+        };
+        (e <= 1.0).then_some(e)
+    }
+
+    /// Vertices of the sampled centre line.
+    pub fn vertex_count(&self) -> usize {
+        self.polar.len()
+    }
+
+    /// Whether the centre line is a closed loop.
+    pub fn is_closed(&self) -> bool {
+        self.closed
     }
 
     /// Parameter of the point at fraction `u` along segment `i`.
@@ -140,6 +198,9 @@ impl Chart {
 
     /// The curve point at polar angle φ.
     pub fn point(&self, phi: f64) -> [f64; 2] {
+        if self.parametric {
+            return self.parametric_jet(phi).p;
+        }
         let (s, co) = phi.sin_cos();
         if self.circle {
             return [co, s];
@@ -152,6 +213,9 @@ impl Chart {
     /// semicircles of the paper's reference scene) takes no powers: radius_cs and the
     /// derivative sums were ~15 % of a semicircle packing's step (perf).
     pub fn jet(&self, phi: f64) -> Jet {
+        if self.parametric {
+            return self.parametric_jet(phi);
+        }
         let (s, c) = phi.sin_cos();
         if self.circle {
             return Jet {
@@ -165,6 +229,37 @@ impl Chart {
             p: [r * c, r * s],
             d1: [r1 * c - r * s, r1 * s + r * c],
             d2: [(r2 - r) * c - 2.0 * r1 * s, (r2 - r) * s + 2.0 * r1 * c],
+        }
+    }
+}
+
+impl Chart {
+    /// Whether the parameter is the parametric angle θ rather than the polar angle.
+    pub fn is_parametric(&self) -> bool {
+        self.parametric
+    }
+
+    /// The point of the paper's parametric form at θ with its θ-derivatives: with
+    /// p = 2/n ≥ 2, d/dθ sgn(c)|c|^p = −p |c|^(p−1) sin θ and
+    /// d²/dθ² = p sgn(c) ((p − 1)|c|^(p−2) sin²θ − |c|^p) (c = cos θ; likewise for y).
+    fn parametric_jet(&self, theta: f64) -> Jet {
+        let (s, c) = theta.sin_cos();
+        let (p, q, a) = (2.0 / self.curve.n, 2.0 / self.curve.m, self.curve.aspect);
+        let part = |w: f64, e: f64| {
+            let aw = w.abs();
+            let (w0, w1) = (aw.powf(e), aw.powf(e - 1.0));
+            let w2 = if e == 2.0 { 1.0 } else { aw.powf(e - 2.0) };
+            (w.signum() * w0, e * w1, e * w.signum(), w0, w2)
+        };
+        let (x0, x1, sx, ax, x2) = part(c, p);
+        let (y0, y1, sy, ay, y2) = part(s, q);
+        Jet {
+            p: [a * x0, y0],
+            d1: [-a * x1 * s, y1 * c],
+            d2: [
+                a * sx * ((p - 1.0) * x2 * s * s - ax),
+                sy * ((q - 1.0) * y2 * c * c - ay),
+            ],
         }
     }
 }

@@ -9,6 +9,7 @@ pub mod cells;
 pub mod contact;
 pub mod curve;
 pub mod overlap;
+pub mod patch;
 pub mod pose;
 pub mod shape;
 pub mod superellipse;
@@ -19,6 +20,7 @@ pub use contact::{
     contact_reach, contacts, contacts_among, near_segments, within, Contact, NearPair,
 };
 pub use overlap::{apart, distance, distance_many, overlaps, overlaps_many, overlaps_relative};
+pub use patch::{patches, patches_among, Patch, FOUNDATION};
 pub use pose::{relative, rotated_into, separation, PeriodicBox, Pose};
 pub use shape::{Shape, ShapeKind, DEFAULT_TOLERANCE};
 

@@ -1,0 +1,1256 @@
+//! Contact patches: the elastic-foundation law between two thick centre lines.
+//!
+//! Two thick shapes overlap where their centre lines come closer than the sum m of
+//! their half-widths. Along a's centre line the overlap depth is
+//! δ_b(s) = m − dist(c_a(s), C_b) wherever that is positive, and likewise along b's. The
+//! elastic energy of the pair is a bed of independent springs along both lines (the
+//! elastic-foundation, or Winkler, model of contact mechanics; Johnson, *Contact
+//! Mechanics*, 1985, §5.8):
+//!
+//! U = (k′/2) [w_a ∫_a δ_b(s)² ds + w_b ∫_b δ_a(t)² dt],
+//!
+//! with w_a = w_b = ½ between two lines (the law is symmetric in the two bodies) and
+//! w = 1 on the line side of a line–disk pair (a disk has no line to integrate along).
+//! The integrand is continuous with a continuous derivative in the poses wherever it
+//! is integrated, so U is C¹: faces pressed together, corners and cusps against faces,
+//! nested arcs and crossing centre lines all have a force that is −∇U, with no jump of
+//! the deepest point between a face's ends (the stall of point contacts).
+//!
+//! Two curved lines of reduced radius of curvature R (1/R = 1/R_a + 1/R_b) pressed by
+//! δ feel F = (4√2/3) k′ √R δ^{3/2}: the Hertz exponent. k′ = [`FOUNDATION`] k, so a
+//! curved contact of R = 1 (the curve's half-width, the unit of length) feels exactly
+//! F = k δ^{3/2}, the law of a disk pair, which stays Hertzian as it was. Flat faces of
+//! overlap length L feel F = k′ L δ, a linear spring: a face contact is as stiff as its
+//! length.
+//!
+//! The integrals are Gauss–Legendre sums on the exact curves ([`super::curve`]; exact
+//! polylines for rods and user polylines), split where the integrand is not smooth:
+//! at the polyline's vertices (the curve's corners and cusps are among them), the
+//! depth's maximum on each segment (a crossing of the centre lines is one), the
+//! roots δ = 0, and the points where the nearest feature of the other line changes
+//! (its face gives way to its corner, one arm of a cusp to the other). Near a cusp of
+//! exponent e < 1 the polar parameter is substituted by τ = |φ − φ_c|^e, in which the
+//! line's speed is bounded. The integrand vanishes with its slope at every root, so a
+//! root found to within ε changes U by O(ε³): the sums are converged to far below the
+//! force criteria of the relaxations (the tests compare −∇U by finite differences).
+//!
+//! Each connected overlap is one [`Patch`]: its net force and torques, energy, normal
+//! stiffness and the bars it counts as in the rigidity analysis (two for an extended
+//! patch, one for a point-like one).
+
+use super::capsules::{find_near, find_near_among};
+use super::curve::{Chart, Jet};
+use super::overlap::{check_pair, pair_frame, PairFrame};
+use super::pose::{PeriodicBox, Pose};
+use super::shape::Shape;
+use crate::error::Result;
+
+/// k′ / k: the foundation stiffness per unit length, 3 / (4√2), so that a curved contact
+/// of reduced radius of curvature 1 feels F = k δ^{3/2}.
+pub const FOUNDATION: f64 = 0.75 * std::f64::consts::FRAC_1_SQRT_2;
+
+/// A patch counts as two bars in the rigidity analysis when the spread of its force
+/// along the contact (twice the weighted standard deviation of the node points) exceeds
+/// this fraction of the smaller body's bounding radius (docs/decisions.md: measured
+/// spreads of point-like and face contacts in packings).
+pub const EXTENDED: f64 = 0.1;
+
+/// One connected overlap of two bodies a and b, everything per unit stiffness k, in the
+/// lab frame.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Patch {
+    /// Centre of pressure: the force-weighted mean of the patch's contact points (each
+    /// half-way into the overlap), next to a's origin (not wrapped into the box).
+    pub point: [f64; 2],
+    /// Unit direction of the net force on b.
+    pub normal: [f64; 2],
+    /// Deepest overlap of the patch.
+    pub depth: f64,
+    /// Net force on b (−force on a), per unit k.
+    pub force: [f64; 2],
+    /// Torques on a and on b about their origins, per unit k.
+    pub torque: [f64; 2],
+    /// Elastic energy, per unit k.
+    pub energy: f64,
+    /// Normal stiffness d|F|/dδ (a uniform push of b along `normal`), per unit k.
+    pub stiffness: f64,
+    /// d stiffness / dδ, per unit k (the patch's roots moving out as it deepens).
+    pub stiffness_slope: f64,
+    /// Length of the overlap along the centre lines (mean of the two lines; 0 for disks).
+    pub length: f64,
+    /// Bars the patch counts as in the rigidity analysis: 1, or 2 for an extended patch.
+    pub bars: u8,
+    /// The bars' points (the same point twice for one bar).
+    pub bar_points: [[f64; 2]; 2],
+    /// The bars' unit normals.
+    pub bar_normals: [[f64; 2]; 2],
+}
+
+/// Every contact patch of the two thick shapes (empty when they do not overlap).
+pub fn patches(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+) -> Result<Vec<Patch>> {
+    patches_by(a, pa, b, pb, pbox, None)
+}
+
+/// [`patches`] searching only the segment pairs `near` (see
+/// [`super::contact::near_segments`]): the same patches while that list is valid.
+pub fn patches_among(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    near: &[(u32, u32)],
+) -> Result<Vec<Patch>> {
+    patches_by(a, pa, b, pb, pbox, Some(near))
+}
+
+fn is_disk(s: &Shape) -> bool {
+    s.vertices() == [[0.0, 0.0]]
+}
+
+fn patches_by(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    pb: &Pose,
+    pbox: Option<&PeriodicBox>,
+    near: Option<&[(u32, u32)]>,
+) -> Result<Vec<Patch>> {
+    if is_disk(a) && is_disk(b) {
+        check_pair(a, pa, b, pb, pbox)?;
+        let mut d = [pb.x - pa.x, pb.y - pa.y];
+        if let Some(bx) = pbox {
+            d = bx.wrap(d);
+        }
+        return Ok(hertz_pair(a.radius(), b.radius(), pa, d)
+            .into_iter()
+            .collect());
+    }
+    let slack = a.chord_error() + b.chord_error();
+    let Some(f) = pair_frame(a, pa, b, pb, pbox, slack)? else {
+        return Ok(Vec::new());
+    };
+    let reach = f.margin + slack;
+    let mut hits: Vec<(u32, u32, f64)> = Vec::new();
+    let mut keep = |i: u32, j: u32, d2: f64| {
+        hits.push((i, j, d2));
+        false
+    };
+    match near {
+        None => {
+            find_near(a.capsules(), b.capsules(), &f.rel, reach, false, &mut keep);
+        }
+        Some(list) => {
+            find_near_among(a.capsules(), b.capsules(), &f.rel, reach, list, &mut keep);
+        }
+    }
+    if hits.is_empty() {
+        return Ok(Vec::new());
+    }
+    Ok(integrate_pair(a, pa, b, &f, &hits))
+}
+
+/// The Hertzian patch of two disks of radii ra, rb, b's centre at `d` from a's (None when
+/// apart; concentric disks are pushed apart along +x).
+fn hertz_pair(ra: f64, rb: f64, pa: &Pose, d: [f64; 2]) -> Option<Patch> {
+    let r = super::norm(d[0], d[1]);
+    let m = ra + rb;
+    if r >= m || r.is_nan() {
+        return None;
+    }
+    let normal = if r > 0.0 {
+        [d[0] / r, d[1] / r]
+    } else {
+        [1.0, 0.0]
+    };
+    let depth = m - r;
+    let at = ra - 0.5 * depth;
+    let point = [pa.x + normal[0] * at, pa.y + normal[1] * at];
+    let mag = depth * depth.sqrt();
+    Some(Patch {
+        point,
+        normal,
+        depth,
+        force: [mag * normal[0], mag * normal[1]],
+        torque: [0.0, 0.0],
+        energy: 0.4 * mag * depth,
+        stiffness: 1.5 * depth.sqrt(),
+        stiffness_slope: 0.75 / depth.sqrt(),
+        length: 0.0,
+        bars: 1,
+        bar_points: [point; 2],
+        bar_normals: [normal; 2],
+    })
+}
+
+// ---------------------------------------------------------------------------------
+// A centre line placed in a's frame
+
+/// One centre line in a's frame: the exact curve of a SeSP, an exact polyline, or a
+/// disk's point. Parameters: the polar angle for a chart (vertex k at
+/// [`Chart::vertex_param`]), k + fraction on segment k of a polyline.
+struct Line<'a> {
+    shape: &'a Shape,
+    chart: Option<&'a Chart>,
+    rot: [f64; 2],
+    shift: [f64; 2],
+    nseg: i64,
+    closed: bool,
+}
+
+/// A smooth piece of a line: the vertices that bound it (unwrapped, lo < hi), or the
+/// whole of a closed line without kinks (`None` bounds).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Piece {
+    bounds: Option<(i64, i64)>,
+}
+
+impl<'a> Line<'a> {
+    fn new(shape: &'a Shape, iso: Option<&parry2d_f64::math::Isometry<f64>>) -> Self {
+        let (rot, shift) = match iso {
+            Some(m) => (
+                [m.rotation.cos_angle(), m.rotation.sin_angle()],
+                [m.translation.x, m.translation.y],
+            ),
+            None => ([1.0, 0.0], [0.0, 0.0]),
+        };
+        Line {
+            shape,
+            chart: shape.chart(),
+            rot,
+            shift,
+            nseg: shape.segments().len() as i64,
+            closed: shape.is_closed(),
+        }
+    }
+
+    fn vparam(&self, k: i64) -> f64 {
+        match self.chart {
+            Some(c) => c.vertex_param(k),
+            None => k as f64,
+        }
+    }
+
+    fn wrap_vertex(&self, k: i64) -> u32 {
+        if self.closed {
+            k.rem_euclid(self.nseg) as u32
+        } else {
+            k.clamp(0, self.nseg) as u32
+        }
+    }
+
+    /// The smooth piece holding segment `seg` (unwrapped): between the kinks around it,
+    /// or the line's ends; every segment of a polyline is a piece of its own.
+    fn piece(&self, seg: i64) -> Piece {
+        let Some(chart) = self.chart else {
+            return Piece {
+                bounds: Some((seg, seg + 1)),
+            };
+        };
+        let kinks = chart.kinks();
+        if self.closed {
+            if kinks.is_empty() {
+                return Piece { bounds: None };
+            }
+            let n = self.nseg;
+            let (q, r) = (seg.div_euclid(n), seg.rem_euclid(n));
+            // last kink <= r (or the last one, a turn earlier) and first kink > r
+            let pos = kinks.partition_point(|&k| (k as i64) <= r);
+            let lo = if pos > 0 {
+                kinks[pos - 1] as i64
+            } else {
+                kinks[kinks.len() - 1] as i64 - n
+            };
+            let hi = if pos < kinks.len() {
+                kinks[pos] as i64
+            } else {
+                kinks[0] as i64 + n
+            };
+            return Piece {
+                bounds: Some((lo + q * n, hi + q * n)),
+            };
+        }
+        let pos = kinks.partition_point(|&k| (k as i64) <= seg);
+        let lo = if pos > 0 { kinks[pos - 1] as i64 } else { 0 };
+        let hi = kinks
+            .get(pos)
+            .map_or(self.nseg, |&k| (k as i64).min(self.nseg));
+        Piece {
+            bounds: Some((lo, hi.max(seg + 1))),
+        }
+    }
+
+    /// Whether vertex k is a corner or cusp of a chart (where a parametric chart's speed
+    /// vanishes).
+    fn is_kink(&self, k: i64) -> bool {
+        self.chart.is_some_and(|c| c.kink(k).is_some())
+    }
+
+    /// The piece's identity (its first vertex, wrapped; `u32::MAX` for a whole loop).
+    fn piece_id(&self, p: Piece) -> u32 {
+        match p.bounds {
+            Some((lo, _)) => self.wrap_vertex(lo),
+            None => u32::MAX,
+        }
+    }
+
+    fn place(&self, v: [f64; 2]) -> [f64; 2] {
+        [
+            self.rot[0] * v[0] - self.rot[1] * v[1],
+            self.rot[1] * v[0] + self.rot[0] * v[1],
+        ]
+    }
+
+    /// The placed point and derivatives at parameter t (of segment `seg` for polylines).
+    fn jet(&self, t: f64, seg: i64) -> Jet {
+        let j = match self.chart {
+            Some(c) => c.jet(t),
+            None => {
+                let k = if self.closed {
+                    seg.rem_euclid(self.nseg)
+                } else {
+                    seg.clamp(0, self.nseg - 1)
+                } as usize;
+                let [p0, p1] = self.shape.segments()[k];
+                let u = t - seg as f64;
+                Jet {
+                    p: [p0[0] + u * (p1[0] - p0[0]), p0[1] + u * (p1[1] - p0[1])],
+                    d1: [p1[0] - p0[0], p1[1] - p0[1]],
+                    d2: [0.0, 0.0],
+                }
+            }
+        };
+        let p = self.place(j.p);
+        Jet {
+            p: [p[0] + self.shift[0], p[1] + self.shift[1]],
+            d1: self.place(j.d1),
+            d2: self.place(j.d2),
+        }
+    }
+
+    /// Segment (unwrapped, near `hint`) whose parameter range holds t.
+    fn seg_of(&self, t: f64, hint: i64) -> i64 {
+        if self.chart.is_none() {
+            return hint;
+        }
+        let mut k = hint;
+        for _ in 0..4 * self.nseg.max(4) {
+            if t < self.vparam(k) && (self.closed || k > 0) {
+                k -= 1;
+            } else if t > self.vparam(k + 1) && (self.closed || k < self.nseg - 1) {
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        k
+    }
+}
+
+/// What a point's nearest place on a line is: inside a smooth piece (its id) on one side
+/// of the line, or a vertex (a kink or an end, wrapped) or a disk's centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Feature {
+    Piece(u32, bool),
+    Vertex(u32),
+}
+
+/// The nearest point of a line to a point P.
+#[derive(Debug, Clone, Copy)]
+struct Foot {
+    t: f64,
+    seg: i64,
+    jet: Jet,
+    dist: f64,
+    feature: Feature,
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// Changes of the nearest feature of the other line that one Gauss interval is split at.
+const SPLITS: u32 = 4;
+
+/// Longest parameter range of one Gauss interval on a parametric-angle chart (n ≤ 1):
+/// 4-point Gauss is then exact to ~1e-13 for the trigonometric polynomials of
+/// frequency ~6 that the squared depth along a face is in θ.
+const PARAMETRIC_SPAN: f64 = 0.035;
+
+/// Halvings of a Gauss interval towards a nearby vertex of the other line.
+const GRADE: u32 = 10;
+
+/// How far inside a segment (relative to its parameter range) a corner or cusp is
+/// evaluated, where the parametric chart's derivatives are one-sided.
+const NUDGE: f64 = 1e-12;
+
+/// Segments either side of the current one that a projection step may cross.
+const WINDOW: i64 = 4;
+
+impl Line<'_> {
+    /// The nearest point to P on the piece holding segment `seg`: Newton on the squared
+    /// distance from `t0`, steps capped to a window of segments, never uphill.
+    fn project_piece(&self, p: [f64; 2], seg: i64, t0: f64) -> Foot {
+        let piece = self.piece(seg);
+        let (plo, phi) = match piece.bounds {
+            Some((lo, hi)) => {
+                let (a, b) = (self.vparam(lo), self.vparam(hi));
+                // a hair inside at corners and cusps (one-sided derivatives)
+                let hair = |k: i64, d: f64| if self.is_kink(k) { NUDGE * d } else { 0.0 };
+                let (da, db) = (self.vparam(lo + 1) - a, b - self.vparam(hi - 1));
+                (a + hair(lo, da), b - hair(hi, db))
+            }
+            None => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        let mut seg = seg;
+        let mut t = t0.clamp(plo, phi);
+        let mut best: Option<(f64, f64, i64, Jet)> = None;
+        let size = 1.0 + dot(p, p).sqrt();
+        for _ in 0..60 {
+            let j = self.jet(t, seg);
+            let r = sub(j.p, p);
+            let f = 0.5 * dot(r, r);
+            if let Some(b) = best {
+                if f > b.0 {
+                    // uphill: halve back towards the best point
+                    t = 0.5 * (t + b.1);
+                    seg = self.seg_of(t, b.2);
+                    if (t - b.1).abs() * dot(b.3.d1, b.3.d1).sqrt() < 1e-15 * size {
+                        break;
+                    }
+                    continue;
+                }
+            }
+            best = Some((f, t, seg, j));
+            let g = dot(r, j.d1);
+            let speed2 = dot(j.d1, j.d1);
+            let h = speed2 + dot(r, j.d2);
+            let lo = self.vparam(seg - WINDOW).max(plo);
+            let hi = self.vparam(seg + 1 + WINDOW).min(phi);
+            let at_end = t <= plo || t >= phi;
+            // at a corner or cusp the parametric speed vanishes: a minimum there if
+            // the distance grows inwards to second order
+            let stationary = at_end && g.abs() <= 1e-14 * size * size;
+            if (t <= plo && g > 0.0) || (t >= phi && g < 0.0) || (stationary && h >= 0.0) {
+                break; // pinned at the piece's end
+            }
+            let mut dt = if stationary {
+                // a maximum of the distance: step inwards
+                0.05 * (hi - lo) * if t <= plo { 1.0 } else { -1.0 }
+            } else if h > 0.0 {
+                -g / h
+            } else {
+                -g / speed2.max(1e-300)
+            };
+            let speed2 = speed2.max(1e-300);
+            let cap = 0.25 * (hi - lo);
+            if cap > 0.0 {
+                dt = dt.clamp(-cap, cap);
+            }
+            let next = (t + dt).clamp(plo, phi);
+            if (next - t).abs() * speed2.sqrt() < 1e-15 * size {
+                break;
+            }
+            t = next;
+            seg = self.seg_of(t, seg);
+        }
+        let (_, t, seg, jet) = best.expect("one iteration ran");
+        let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
+        // At a corner or cusp the parametric speed vanishes, and Newton stops where its
+        // steps no longer move the point, short of the end in the parameter: a foot
+        // within rounding of an end's point is the end's
+        let at = |bound: f64, k: i64| {
+            (t - bound).abs() <= 1e-6 * (phi - plo) && {
+                let q = self.jet(bound, k).p;
+                super::norm(q[0] - jet.p[0], q[1] - jet.p[1]) <= 1e-13 * size
+            }
+        };
+        let feature = match piece.bounds {
+            Some((lo, _)) if t <= plo || at(plo, lo) => Feature::Vertex(self.wrap_vertex(lo)),
+            Some((_, hi)) if t >= phi || at(phi, hi - 1) => Feature::Vertex(self.wrap_vertex(hi)),
+            _ => Feature::Piece(self.piece_id(piece), cross(jet.d1, sub(p, jet.p)) >= 0.0),
+        };
+        Foot {
+            t,
+            seg,
+            jet,
+            dist,
+            feature,
+        }
+    }
+
+    /// Start parameter on segment k for the nearest point to P (from the chord).
+    fn chord_start(&self, p: [f64; 2], k: i64) -> f64 {
+        let (t0, t1) = (self.vparam(k), self.vparam(k + 1));
+        let (q0, q1) = (self.jet(t0, k).p, self.jet(t1, k).p);
+        let d = sub(q1, q0);
+        let l2 = dot(d, d);
+        let u = if l2 > 0.0 {
+            (dot(sub(p, q0), d) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        t0 + u * (t1 - t0)
+    }
+
+    /// The nearest point to P on the piece of segment `seg` from `warm` (else from the
+    /// chord) and, where that is a kink, on the pieces beyond it.
+    fn project(&self, p: [f64; 2], seg: i64, warm: Option<f64>) -> Foot {
+        if is_disk(self.shape) {
+            let q = self.shift;
+            return Foot {
+                t: 0.0,
+                seg: 0,
+                jet: Jet {
+                    p: q,
+                    d1: [0.0, 0.0],
+                    d2: [0.0, 0.0],
+                },
+                dist: super::norm(p[0] - q[0], p[1] - q[1]),
+                feature: Feature::Vertex(0),
+            };
+        }
+        let t0 = warm.unwrap_or_else(|| self.chord_start(p, seg));
+        let mut foot = self.project_piece(p, seg, t0);
+        for _ in 0..4 {
+            let Feature::Vertex(_) = foot.feature else {
+                break;
+            };
+            let Some((lo, hi)) = self.piece(foot.seg).bounds else {
+                break;
+            };
+            let at_lo = 2.0 * foot.t <= self.vparam(lo) + self.vparam(hi);
+            let other = if at_lo { lo - 1 } else { hi };
+            if !self.closed && !(0..self.nseg).contains(&other) {
+                break; // a true end of the line
+            }
+            let alt = self.project_piece(p, other, foot.t);
+            if alt.dist < foot.dist {
+                foot = alt;
+            } else {
+                break;
+            }
+        }
+        foot
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Integration along one line
+
+/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
+const GAUSS: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+];
+
+/// Depth and its derivatives at one parameter of the integrated line.
+#[derive(Debug, Clone, Copy)]
+struct Eval {
+    u: f64,
+    jet: Jet,
+    foot: Foot,
+    /// m − distance.
+    g: f64,
+    /// dg/du.
+    dg: f64,
+    /// d²g/du².
+    ddg: f64,
+}
+
+/// A node's contribution: the two lines' points on its line of action, the unit vector
+/// from a's to b's, how deep, with which weight (integration measure × pass weight).
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    a_point: [f64; 2],
+    b_point: [f64; 2],
+    dir: [f64; 2],
+    depth: f64,
+    weight: f64,
+}
+
+/// A connected overlap found by one pass: its nodes and the segments it touches on a
+/// and on b (its own and its feet's).
+#[derive(Debug, Default, Clone)]
+struct Component {
+    nodes: Vec<Node>,
+    segs_a: Vec<i64>,
+    segs_b: Vec<i64>,
+    depth: f64,
+    /// Σ over its roots of the pass weight × |ds/dg| (the stiffness slope / k′).
+    slope: f64,
+}
+
+fn push_seg(v: &mut Vec<i64>, s: i64) {
+    if v.last() != Some(&s) {
+        v.push(s);
+    }
+}
+
+/// One pass: integrate along line X the overlap with line Y.
+struct Pass<'l, 'a> {
+    x: &'l Line<'a>,
+    y: &'l Line<'a>,
+    m: f64,
+    weight: f64,
+    x_is_a: bool,
+    /// Y's candidate segments for the current X segment: the nearest hit of each of Y's
+    /// pieces, nearest first.
+    cands: Vec<i64>,
+    /// Evaluations at X's vertices, shared by the segments either side.
+    cache: Vec<(i64, Eval)>,
+    /// The current segment's mean speed |Δc| / Δu: the scale of its termination tests
+    /// (the speed at a corner or cusp vanishes).
+    speed: f64,
+}
+
+impl Pass<'_, '_> {
+    /// g and its derivatives at parameter u of X's segment `seg`, Y's nearest point
+    /// searched from `warm` (its segment and parameter) and on every candidate piece.
+    fn eval(&self, u: f64, seg: i64, warm: Option<(i64, f64)>) -> Eval {
+        let jet = self.x.jet(u, seg);
+        let mut foot: Option<Foot> = None;
+        let mut consider = |f: Foot| {
+            if foot.is_none_or(|b| f.dist < b.dist) {
+                foot = Some(f);
+            }
+        };
+        let first = match warm {
+            Some((s, t)) => {
+                consider(self.y.project(jet.p, s, Some(t)));
+                Some(self.y.piece_id(self.y.piece(s)))
+            }
+            None => None,
+        };
+        for &c in &self.cands {
+            if Some(self.y.piece_id(self.y.piece(c))) == first {
+                continue;
+            }
+            consider(self.y.project(jet.p, c, None));
+        }
+        let foot = foot.expect("a warm start or a candidate");
+        let r = sub(jet.p, foot.jet.p);
+        let dist = foot.dist;
+        let (dg, ddg) = if dist > 0.0 {
+            let n = [r[0] / dist, r[1] / dist];
+            let t = [-n[1], n[0]];
+            let vt = dot(jet.d1, t);
+            // the distance's Hessian along the foot's tangent: 1/D at a vertex,
+            // −κ / (1 − κ D) on a piece (κ the curvature towards P)
+            let h = match foot.feature {
+                Feature::Vertex(_) => 1.0 / dist,
+                Feature::Piece(..) => {
+                    let s2 = dot(foot.jet.d1, foot.jet.d1).max(1e-300);
+                    let k = dot(foot.jet.d2, n) / s2;
+                    -k / (1.0 - k * dist)
+                }
+            };
+            (-dot(n, jet.d1), -(dot(n, jet.d2) + vt * vt * h))
+        } else {
+            (0.0, 0.0)
+        };
+        Eval {
+            u,
+            jet,
+            foot,
+            g: self.m - dist,
+            dg,
+            ddg,
+        }
+    }
+
+    fn vertex_eval(&mut self, k: i64, seg: i64) -> Eval {
+        if self.x.is_kink(k) {
+            // The parametric speed vanishes at a corner or cusp and the second
+            // derivative is one-sided: evaluate a hair inside this segment
+            let (u0, u1) = (self.x.vparam(seg), self.x.vparam(seg + 1));
+            let hair = NUDGE * (u1 - u0);
+            let u = if k == seg { u0 + hair } else { u1 - hair };
+            return self.eval(u, seg, None);
+        }
+        let key = if self.x.closed {
+            k.rem_euclid(self.x.nseg)
+        } else {
+            k
+        };
+        if let Some(&(_, e)) = self.cache.iter().find(|(v, _)| *v == key) {
+            return Eval {
+                u: self.x.vparam(k),
+                ..e
+            };
+        }
+        let e = self.eval(self.x.vparam(k), seg, None);
+        self.cache.push((key, e));
+        e
+    }
+
+    fn warm(e: &Eval) -> Option<(i64, f64)> {
+        Some((e.foot.seg, e.foot.t))
+    }
+
+    /// The extremum of g on [a, b] where `sign` × g' is > 0 at a and < 0 at b (a
+    /// maximum for sign 1, a minimum for −1): safeguarded Newton on g' (a crossing of
+    /// the lines, where g' jumps, is found by bisection).
+    fn extremum(&self, mut a: Eval, mut b: Eval, seg: i64, sign: f64) -> Eval {
+        let speed = self.speed;
+        let newton = |e: &Eval| {
+            if sign * e.ddg < 0.0 {
+                e.u - e.dg / e.ddg
+            } else {
+                f64::NAN
+            }
+        };
+        let mut guess = newton(&a);
+        if !(guess > a.u && guess < b.u) {
+            guess = 0.5 * (a.u + b.u);
+        }
+        let mut x = a;
+        for _ in 0..60 {
+            x = self.eval(guess, seg, Self::warm(&x));
+            if sign * x.dg > 0.0 {
+                a = x;
+            } else {
+                b = x;
+            }
+            let width = (b.u - a.u) * speed;
+            let nt = newton(&x);
+            let inside = nt > a.u && nt < b.u;
+            let step = (nt - x.u).abs() * speed;
+            if width < 1e-13 || x.dg == 0.0 || (inside && step < 1e-14) {
+                break;
+            }
+            guess = if inside && step < 0.5 * width {
+                nt
+            } else {
+                0.5 * (a.u + b.u)
+            };
+        }
+        x
+    }
+
+    /// The end on the overlap side of the root of g between `out` (g ≤ 0) and `inn`
+    /// (g > 0): safeguarded Newton. U changes by O(ε³) with the root's error ε.
+    fn root(&self, mut out: Eval, mut inn: Eval, seg: i64) -> Eval {
+        let speed = self.speed;
+        let mut x = if -out.g < inn.g { out } else { inn };
+        for _ in 0..60 {
+            let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
+            let nt = if x.dg != 0.0 {
+                x.u - x.g / x.dg
+            } else {
+                f64::NAN
+            };
+            let guess = if nt > l && nt < h {
+                nt
+            } else {
+                0.5 * (out.u + inn.u)
+            };
+            let moved = (guess - x.u).abs() * speed;
+            x = self.eval(guess, seg, Self::warm(&x));
+
+            if x.g <= 0.0 {
+                out = x;
+            } else {
+                inn = x;
+            }
+            if x.g.abs() <= 1e-15 * self.m || moved < 1e-14 || (h - l) * speed < 1e-14 {
+                break;
+            }
+        }
+        // Newton may close in from outside: its last point is the root (its rounding
+        // outside adds nothing, g clamped to 0); else the bracket's inner end
+        let mut end = if x.g.abs() <= 1e-12 * self.m { x } else { inn };
+        end.g = end.g.max(0.0);
+        end
+    }
+
+    /// Where Y's nearest feature changes between a and b: the last evaluation with a's
+    /// feature and the first with another (bisection).
+    fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
+        let fa = a.foot.feature;
+        for _ in 0..45 {
+            let mid = 0.5 * (a.u + b.u);
+            if !(mid > a.u && mid < b.u) {
+                break;
+            }
+            let e = self.eval(mid, seg, Self::warm(&a));
+            if e.foot.feature == fa {
+                a = e;
+            } else {
+                b = e;
+            }
+        }
+        (a, b)
+    }
+
+    /// Gauss nodes (u, du weight) on [l, r].
+    fn nodes_on(l: f64, r: f64) -> [(f64, f64); 4] {
+        let (c, h) = (0.5 * (l + r), 0.5 * (r - l));
+        GAUSS.map(|(x, w)| (c + h * x, h * w))
+    }
+
+    /// Integrates [l, r] of X's segment `seg` (g ≥ 0 between) into `comp`, split where
+    /// Y's nearest feature changes (at most `splits` more times).
+    fn integrate(&self, l: Eval, r: Eval, seg: i64, splits: u32, grade: u32, comp: &mut Component) {
+        if r.u <= l.u {
+            return;
+        }
+        // Gauss nodes resolve a few oscillations of the parameter's trigonometry per
+        // interval: a parametric angle (corners, cusps) crowds its points near the
+        // axes, and a long straight segment there needs several intervals
+        let most = if self.x.chart.is_some_and(|c| c.is_parametric()) {
+            PARAMETRIC_SPAN
+        } else {
+            f64::INFINITY
+        };
+        if r.u - l.u > most {
+            let parts = ((r.u - l.u) / most).ceil();
+            let mut prev = l;
+            for k in 1..=parts as usize {
+                let next = if k == parts as usize {
+                    r
+                } else {
+                    let u = l.u + (r.u - l.u) * k as f64 / parts;
+                    self.eval(u, seg, Self::warm(&prev))
+                };
+                self.integrate(prev, next, seg, splits, grade, comp);
+                prev = next;
+            }
+            return;
+        }
+        let nodes = Self::nodes_on(l.u, r.u);
+        let mut evals = [l; 4];
+        let mut prev = l;
+        for (k, &(u, _)) in nodes.iter().enumerate() {
+            evals[k] = self.eval(u, seg, Self::warm(&prev));
+            prev = evals[k];
+        }
+        // a vertex of Y closer than a few interval lengths makes the distance a sharp
+        // hyperbola here (deep overlaps, a line passing near the other's corner or end):
+        // halve until the Gauss nodes resolve it
+        if grade > 0 {
+            let chord = super::norm(r.jet.p[0] - l.jet.p[0], r.jet.p[1] - l.jet.p[1]);
+            let sharp = evals
+                .iter()
+                .chain([&l, &r])
+                .any(|e| matches!(e.foot.feature, Feature::Vertex(_)) && e.foot.dist < 4.0 * chord);
+            if sharp {
+                let mid = self.eval(0.5 * (l.u + r.u), seg, Self::warm(&l));
+                self.integrate(l, mid, seg, splits, grade - 1, comp);
+                self.integrate(mid, r, seg, splits, grade - 1, comp);
+                return;
+            }
+        }
+        if splits > 0 {
+            let mut last = l;
+            for e in evals.iter().chain(std::iter::once(&r)) {
+                if e.foot.feature != last.foot.feature {
+                    // the integrand is kinked where the feature changes: split there
+                    // (the rounding-size gap between the two sides is left out)
+                    let (a, b) = self.switch(last, *e, seg);
+                    self.integrate(l, a, seg, splits - 1, grade, comp);
+                    self.integrate(b, r, seg, splits - 1, grade, comp);
+                    return;
+                }
+                last = *e;
+            }
+        }
+        for (e, &(_, w)) in evals.iter().zip(&nodes) {
+            if e.g <= 0.0 {
+                continue;
+            }
+            let (xp, yp) = (e.jet.p, e.foot.jet.p);
+            let (a_point, b_point) = if self.x_is_a { (xp, yp) } else { (yp, xp) };
+            let d = sub(b_point, a_point);
+            let len = super::norm(d[0], d[1]);
+            if len == 0.0 {
+                continue;
+            }
+            comp.nodes.push(Node {
+                a_point,
+                b_point,
+                dir: [d[0] / len, d[1] / len],
+                depth: e.g,
+                weight: w * dot(e.jet.d1, e.jet.d1).sqrt() * self.weight,
+            });
+            let (sa, sb) = if self.x_is_a {
+                (seg, e.foot.seg)
+            } else {
+                (e.foot.seg, seg)
+            };
+            push_seg(&mut comp.segs_a, sa);
+            push_seg(&mut comp.segs_b, sb);
+        }
+    }
+
+    fn root_slope(&self, e: &Eval, comp: &mut Component) {
+        let speed = dot(e.jet.d1, e.jet.d1).sqrt();
+        if e.dg != 0.0 {
+            comp.slope += self.weight * (speed / e.dg.abs()).min(1e6);
+        }
+    }
+
+    /// The overlap on X's segment `seg`, continuing the last of `comps` when `open`
+    /// (the overlap reached the segment's start); leaves `open` for the next segment.
+    fn segment(&mut self, seg: i64, comps: &mut Vec<Component>, open: &mut bool) {
+        let e0 = self.vertex_eval(seg, seg);
+        let e1 = self.vertex_eval(seg + 1, seg);
+        // g on the segment is taken to have at most one extremum inside (segments are
+        // short against every curvature): a maximum where g' falls through 0, a minimum
+        // where it rises
+        // At a corner or cusp the parametric angle's speed vanishes and so does g': the
+        // slope just inside has the sign of g'' there (g ≈ g₀ + ½ g'' Δu²)
+        let chord = super::norm(e1.jet.p[0] - e0.jet.p[0], e1.jet.p[1] - e0.jet.p[1]);
+        let mean_speed = (chord / (e1.u - e0.u)).max(1e-300);
+        self.speed = mean_speed;
+        let slope = |e: &Eval, lower: bool| {
+            if dot(e.jet.d1, e.jet.d1).sqrt() > 1e-9 * mean_speed {
+                e.dg
+            } else if lower {
+                e.ddg
+            } else {
+                -e.ddg
+            }
+        };
+        let (s0, s1) = (slope(&e0, true), slope(&e1, false));
+        let inner = if s0 > 0.0 && s1 < 0.0 {
+            Some(self.extremum(e0, e1, seg, 1.0))
+        } else if s0 < 0.0 && s1 > 0.0 && e0.g > 0.0 && e1.g > 0.0 {
+            Some(self.extremum(e0, e1, seg, -1.0))
+        } else {
+            None
+        };
+        let peak = [Some(e0), inner, Some(e1)]
+            .into_iter()
+            .flatten()
+            .map(|e| e.g)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if peak <= 0.0 {
+            *open = false;
+            return;
+        }
+        let mut continuing = *open && e0.g > 0.0;
+        let knots: Vec<Eval> = [Some(e0), inner, Some(e1)].into_iter().flatten().collect();
+        for w in knots.windows(2) {
+            let (l, r) = (w[0], w[1]);
+            if r.u <= l.u || (l.g <= 0.0 && r.g <= 0.0) {
+                continue;
+            }
+            if !continuing {
+                comps.push(Component::default());
+            }
+            let comp = comps.last_mut().expect("pushed");
+            comp.depth = comp.depth.max(l.g).max(r.g);
+            let (l, r) = match (l.g > 0.0, r.g > 0.0) {
+                (true, true) => (l, r),
+                (false, true) => {
+                    let root = self.root(l, r, seg);
+                    self.root_slope(&root, comp);
+                    (root, r)
+                }
+                _ => {
+                    let root = self.root(r, l, seg);
+                    self.root_slope(&root, comp);
+                    (l, root)
+                }
+            };
+            self.integrate(l, r, seg, SPLITS, GRADE, comp);
+            // a minimum below zero ends this component; the rise starts the next
+            continuing = r.g > 0.0;
+        }
+        *open = e1.g > 0.0;
+    }
+}
+
+/// Patches of a and b from the segment pairs within reach `hits`, in a's frame `f`.
+fn integrate_pair(
+    a: &Shape,
+    pa: &Pose,
+    b: &Shape,
+    f: &PairFrame,
+    hits: &[(u32, u32, f64)],
+) -> Vec<Patch> {
+    let la = Line::new(a, None);
+    let lb = Line::new(b, Some(&f.iso));
+    let (da, db) = (is_disk(a), is_disk(b));
+    let mut comps: Vec<Component> = Vec::new();
+    for x_is_a in [true, false] {
+        let (x, y, x_disk, y_disk) = if x_is_a {
+            (&la, &lb, da, db)
+        } else {
+            (&lb, &la, db, da)
+        };
+        if x_disk {
+            continue;
+        }
+        // (X segment, Y segment, distance²) by X segment, then distance
+        let mut list: Vec<(i64, i64, f64)> = hits
+            .iter()
+            .map(|&(i, j, d2)| {
+                if x_is_a {
+                    (i as i64, j as i64, d2)
+                } else {
+                    (j as i64, i as i64, d2)
+                }
+            })
+            .collect();
+        list.sort_unstable_by(|p, q| p.0.cmp(&q.0).then(p.2.total_cmp(&q.2)).then(p.1.cmp(&q.1)));
+        let mut pass = Pass {
+            x,
+            y,
+            m: f.margin,
+            weight: if y_disk { 1.0 } else { 0.5 },
+            x_is_a,
+            cands: Vec::new(),
+            cache: Vec::new(),
+            speed: 1.0,
+        };
+        let mut open = false;
+        let mut last: Option<i64> = None;
+        let mut k = 0;
+        while k < list.len() {
+            let seg = list[k].0;
+            let mut end = k;
+            pass.cands.clear();
+            let mut seen: Vec<u32> = Vec::new();
+            while end < list.len() && list[end].0 == seg {
+                let id = y.piece_id(y.piece(list[end].1));
+                if !seen.contains(&id) {
+                    seen.push(id);
+                    pass.cands.push(list[end].1);
+                }
+                end += 1;
+            }
+            if last != Some(seg - 1) {
+                open = false;
+            }
+            pass.segment(seg, &mut comps, &mut open);
+            last = Some(seg);
+            k = end;
+        }
+    }
+    comps.retain(|c| !c.nodes.is_empty());
+    if comps.is_empty() {
+        return Vec::new();
+    }
+    let groups = merge(&comps, &la, &lb);
+    let ell = a.bounding_radius().min(b.bounding_radius());
+    let o_b = [f.iso.translation.x, f.iso.translation.y];
+    let (s, c) = pa.angle.sin_cos();
+    let rot = |v: [f64; 2]| [c * v[0] - s * v[1], s * v[0] + c * v[1]];
+    let lab = |v: [f64; 2]| {
+        let q = rot(v);
+        [pa.x + q[0], pa.y + q[1]]
+    };
+    groups
+        .iter()
+        .filter_map(|g| assemble(&comps, g, a.radius(), o_b, ell))
+        .map(|p| Patch {
+            point: lab(p.point),
+            normal: rot(p.normal),
+            force: rot(p.force),
+            bar_points: p.bar_points.map(lab),
+            bar_normals: p.bar_normals.map(rot),
+            ..p
+        })
+        .collect()
+}
+
+/// Groups of components that touch the same segments of both lines (to within one).
+fn merge(comps: &[Component], la: &Line, lb: &Line) -> Vec<Vec<usize>> {
+    let near = |line: &Line, s: &[i64], t: &[i64]| {
+        let n = line.nseg;
+        s.iter().any(|&x| {
+            t.iter().any(|&y| {
+                let d = if line.closed {
+                    (x - y).rem_euclid(n).min((y - x).rem_euclid(n))
+                } else {
+                    (x - y).abs()
+                };
+                d <= 1
+            })
+        })
+    };
+    let mut parent: Vec<usize> = (0..comps.len()).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for i in 0..comps.len() {
+        for j in i + 1..comps.len() {
+            if near(la, &comps[i].segs_a, &comps[j].segs_a)
+                && near(lb, &comps[i].segs_b, &comps[j].segs_b)
+            {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                if ri != rj {
+                    parent[ri.max(rj)] = ri.min(rj);
+                }
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut index = vec![usize::MAX; comps.len()];
+    for i in 0..comps.len() {
+        let r = root(&mut parent, i);
+        if index[r] == usize::MAX {
+            index[r] = groups.len();
+            groups.push(Vec::new());
+        }
+        groups[index[r]].push(i);
+    }
+    groups
+}
+
+/// The patch of a group of components, in a's frame (b's origin at `o_b`; `ell` the
+/// length that an extended patch's spread is measured against).
+fn assemble(
+    comps: &[Component],
+    group: &[usize],
+    ra: f64,
+    o_b: [f64; 2],
+    ell: f64,
+) -> Option<Patch> {
+    let mut force = [0.0; 2];
+    let (mut ta, mut tb, mut energy, mut length) = (0.0, 0.0, 0.0, 0.0);
+    let mut tensor = [0.0; 3];
+    let (mut fsum, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    let (mut depth, mut slope) = (0.0f64, 0.0);
+    let mut points: Vec<([f64; 2], [f64; 2], f64)> = Vec::new();
+    for &k in group {
+        let c = &comps[k];
+        depth = depth.max(c.depth);
+        slope += c.slope;
+        for nd in &c.nodes {
+            let f = FOUNDATION * nd.weight * nd.depth;
+            let fb = [f * nd.dir[0], f * nd.dir[1]];
+            force[0] += fb[0];
+            force[1] += fb[1];
+            // the force on b acts at b's point, −fb on a at a's: one line of action
+            tb += cross(sub(nd.b_point, o_b), fb);
+            ta -= cross(nd.a_point, fb);
+            energy += 0.5 * f * nd.depth;
+            length += nd.weight;
+            let w = FOUNDATION * nd.weight;
+            tensor[0] += w * nd.dir[0] * nd.dir[0];
+            tensor[1] += w * nd.dir[0] * nd.dir[1];
+            tensor[2] += w * nd.dir[1] * nd.dir[1];
+            let at = ra - 0.5 * nd.depth;
+            let p = [
+                nd.a_point[0] + nd.dir[0] * at,
+                nd.a_point[1] + nd.dir[1] * at,
+            ];
+            fsum += f;
+            cx += f * p[0];
+            cy += f * p[1];
+            points.push((p, nd.dir, f));
+        }
+    }
+    if fsum <= 0.0 || fsum.is_nan() {
+        return None;
+    }
+    let point = [cx / fsum, cy / fsum];
+    let fl = super::norm(force[0], force[1]);
+    let normal = if fl > 1e-12 * fsum {
+        [force[0] / fl, force[1] / fl]
+    } else {
+        // no net force (a ring nested all round): the strongest node's direction
+        points
+            .iter()
+            .max_by(|x, y| x.2.total_cmp(&y.2))
+            .expect("fsum > 0")
+            .1
+    };
+    let stiffness = normal[0] * normal[0] * tensor[0]
+        + 2.0 * normal[0] * normal[1] * tensor[1]
+        + normal[1] * normal[1] * tensor[2];
+    let (bars, bar_points, bar_normals) = bars_of(&points, point, normal, fsum, ell);
+    Some(Patch {
+        point,
+        normal,
+        depth,
+        force,
+        torque: [ta, tb],
+        energy,
+        stiffness,
+        stiffness_slope: slope * FOUNDATION,
+        length,
+        bars,
+        bar_points,
+        bar_normals,
+    })
+}
+
+/// The bars a patch counts as: one at its centre of pressure, or, where its force is
+/// spread along the contact by more than [`EXTENDED`] × `ell`, two, at the centres of
+/// pressure of its two halves with their mean normals (a face pressed on a face resists
+/// rotation; nested arcs resist translation along the arc).
+#[allow(clippy::type_complexity)]
+fn bars_of(
+    points: &[([f64; 2], [f64; 2], f64)],
+    centre: [f64; 2],
+    normal: [f64; 2],
+    fsum: f64,
+    ell: f64,
+) -> (u8, [[f64; 2]; 2], [[f64; 2]; 2]) {
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for (p, _, f) in points {
+        let d = sub(*p, centre);
+        sxx += f * d[0] * d[0];
+        sxy += f * d[0] * d[1];
+        syy += f * d[1] * d[1];
+    }
+    let (sxx, sxy, syy) = (sxx / fsum, sxy / fsum, syy / fsum);
+    let lam = 0.5 * (sxx + syy) + (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
+    let one = (1, [centre; 2], [normal; 2]);
+    if 2.0 * lam.max(0.0).sqrt() <= EXTENDED * ell {
+        return one;
+    }
+    let v = if sxx >= syy {
+        [lam - syy, sxy]
+    } else {
+        [sxy, lam - sxx]
+    };
+    let l = super::norm(v[0], v[1]);
+    if l <= 0.0 || l.is_nan() {
+        return one;
+    }
+    let axis = [v[0] / l, v[1] / l];
+    let mut acc = [([0.0; 2], [0.0; 2], 0.0); 2];
+    for (p, n, f) in points {
+        let k = (dot(sub(*p, centre), axis) >= 0.0) as usize;
+        acc[k].0 = [acc[k].0[0] + f * p[0], acc[k].0[1] + f * p[1]];
+        acc[k].1 = [acc[k].1[0] + f * n[0], acc[k].1[1] + f * n[1]];
+        acc[k].2 += f;
+    }
+    if !(acc[0].2 > 0.0 && acc[1].2 > 0.0) {
+        return one;
+    }
+    let mut pts = [centre; 2];
+    let mut nrm = [normal; 2];
+    for k in 0..2 {
+        let (p, n, w) = acc[k];
+        pts[k] = [p[0] / w, p[1] / w];
+        let l = super::norm(n[0], n[1]).max(1e-300);
+        nrm[k] = [n[0] / l, n[1] / l];
+    }
+    (2, pts, nrm)
+}

@@ -1,0 +1,238 @@
+//! The elastic-foundation contact law (`geometry::patch`): forces are −∇U, U is smooth
+//! where faces turn parallel, curved contacts follow the Hertz exponent, and the answer
+//! does not depend on how finely the polyline that finds the contacts is sampled.
+
+use rand::{Rng, SeedableRng};
+use sesp_core::geometry::{patches, Patch, Pose, Shape};
+use std::f64::consts::PI;
+
+/// Energy, force on b and torques (on a, on b) summed over every patch of the pair.
+fn totals(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose) -> (f64, [f64; 2], [f64; 2]) {
+    let ps: Vec<Patch> = patches(a, pa, b, pb, None).unwrap();
+    let mut e = 0.0;
+    let mut f = [0.0; 2];
+    let mut t = [0.0; 2];
+    for p in ps {
+        e += p.energy;
+        f[0] += p.force[0];
+        f[1] += p.force[1];
+        t[0] += p.torque[0];
+        t[1] += p.torque[1];
+    }
+    (e, f, t)
+}
+
+/// −∂U/∂(x_b, y_b, θ_b) by central differences.
+fn gradient(a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, h: f64) -> [f64; 3] {
+    let u = |dx: f64, dy: f64, dt: f64| {
+        totals(a, pa, b, &Pose::new(pb.x + dx, pb.y + dy, pb.angle + dt)).0
+    };
+    [
+        -(u(h, 0.0, 0.0) - u(-h, 0.0, 0.0)) / (2.0 * h),
+        -(u(0.0, h, 0.0) - u(0.0, -h, 0.0)) / (2.0 * h),
+        -(u(0.0, 0.0, h) - u(0.0, 0.0, -h)) / (2.0 * h),
+    ]
+}
+
+/// Asserts force and torque on b equal −∇U to `rel` of the force scale, and that the
+/// torques on a and b with the force balance about a common point (no net torque).
+fn check(name: &str, a: &Shape, pa: &Pose, b: &Shape, pb: &Pose, rel: f64) {
+    let (e, f, t) = totals(a, pa, b, pb);
+    assert!(e > 0.0, "{name}: no overlap");
+    let g = gradient(a, pa, b, pb, 1e-6);
+    let scale = f[0].hypot(f[1]).max(t[1].abs() / b.bounding_radius());
+    for (k, (got, want)) in [f[0], f[1], t[1]].iter().zip(g).enumerate() {
+        let unit = if k == 2 { b.bounding_radius() } else { 1.0 };
+        assert!(
+            (got - want).abs() / unit <= rel * scale,
+            "{name} at {pb:?}: component {k}: {got} against −∇U {want} (scale {scale})"
+        );
+    }
+    // τ_a + τ_b + (x_b − x_a) × F_b = 0: the forces on a and b share one line of action
+    let (bx, by) = (pb.x - pa.x, pb.y - pa.y);
+    let net = t[0] + t[1] + bx * f[1] - by * f[0];
+    assert!(
+        net.abs() <= 1e-9 * scale * (1.0 + bx.hypot(by)),
+        "{name}: net torque {net}"
+    );
+}
+
+fn sesp(n: f64, psi: f64, t: f64) -> Shape {
+    Shape::sesp(n, psi, t, None, 1.0, Some(1e-3)).unwrap()
+}
+
+/// Pairs of every kind the package makes, each pressed by a few per cent of the
+/// thickness, jittered at random orientations around a named configuration.
+fn cases() -> Vec<(&'static str, Shape, Pose, Shape, Pose)> {
+    let t = 0.1;
+    let diamond = sesp(1.0, 0.0, t);
+    let squircle = sesp(8.0, 0.0, t);
+    let rod = Shape::rod(2.0, t).unwrap();
+    let astroid = sesp(0.5, 0.0, t);
+    let semi = sesp(2.0, PI, t);
+    let chevron = sesp(1.0, PI, t);
+    // b's face at x + y = 2c − 1, 0.09 from a's x + y = 1, outside or inside it
+    let (out, inside) = (1.0 + 0.045 * 2f64.sqrt(), 1.0 - 0.045 * 2f64.sqrt());
+    vec![
+        // n = 1 faces parallel, 0.01 deep, slid along each other
+        (
+            "diamond faces",
+            diamond.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            diamond.clone(),
+            Pose::new(out - 0.3, out + 0.3, 0.0),
+        ),
+        // the same faces 0.09 apart the other way round: b's next faces cross a's
+        (
+            "diamond faces, crossing",
+            diamond.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            diamond.clone(),
+            Pose::new(inside - 0.3, inside + 0.3, 0.0),
+        ),
+        // n = 8 flanks side by side
+        (
+            "squircle flanks",
+            squircle.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            squircle.clone(),
+            Pose::new(2.09, 0.3, 0.0),
+        ),
+        // rods side by side
+        (
+            "parallel rods",
+            rod.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            rod.clone(),
+            Pose::new(0.4, 0.09, 0.0),
+        ),
+        // the cusp of an n = 0.5 ring against a rod's side
+        (
+            "cusp on face",
+            astroid.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            rod.clone(),
+            Pose::new(1.09, 0.2, PI / 2.0),
+        ),
+        // a diamond's corner against a squircle's flank
+        (
+            "corner on face",
+            diamond.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            squircle.clone(),
+            Pose::new(2.09, 0.1, 0.0),
+        ),
+        // a semicircle nested in another, touching its tips 0.005 deep (s²/2 = m − δ)
+        (
+            "nested arcs",
+            semi.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            semi.clone(),
+            Pose::new(0.4359, 0.0, 0.0),
+        ),
+        // crossing centre lines
+        (
+            "crossing arcs",
+            semi.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            semi.clone(),
+            Pose::new(-1.0, 0.05, PI),
+        ),
+        // nested chevrons: an outer corner in an inner corner, arms 0.095 apart
+        (
+            "nested chevrons",
+            chevron.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            chevron.clone(),
+            Pose::new(0.134, 0.0, 0.0),
+        ),
+        // a disk on an arc
+        (
+            "disk on arc",
+            semi.clone(),
+            Pose::new(0.0, 0.0, 0.0),
+            Shape::disk(0.3).unwrap(),
+            Pose::new(-1.33, 0.1, 0.0),
+        ),
+    ]
+}
+
+#[test]
+fn forces_and_torques_are_minus_the_energy_gradient() {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+    for (name, a, pa, b, pb) in cases() {
+        // the named configuration itself (exactly parallel faces among them) ...
+        check(name, &a, &pa, &b, &pb, 1e-5);
+        // ... and turned and shifted at random around it
+        for _ in 0..25 {
+            let q = Pose::new(
+                pb.x + rng.random_range(-0.01..0.01),
+                pb.y + rng.random_range(-0.01..0.01),
+                pb.angle + rng.random_range(-0.02..0.02),
+            );
+            if totals(&a, &pa, &b, &q).0 > 0.0 {
+                check(name, &a, &pa, &b, &q, 1e-5);
+            }
+        }
+    }
+}
+
+#[test]
+fn parallel_faces_turned_by_a_hair_change_by_a_hair() {
+    // At exactly parallel faces the deepest point of a point contact jumps from one end
+    // of the face to the other; the foundation's force and torque change smoothly.
+    for (name, a, pa, b, pb) in cases().into_iter().take(3) {
+        let (_, f0, t0) = totals(&a, &pa, &b, &pb);
+        let scale = f0[0].hypot(f0[1]);
+        for h in [1e-7, -1e-7] {
+            let q = Pose::new(pb.x, pb.y, pb.angle + h);
+            let (_, f, t) = totals(&a, &pa, &b, &q);
+            let df = (f[0] - f0[0]).hypot(f[1] - f0[1]) / scale;
+            let dt = (t[1] - t0[1]).abs() / (scale * b.bounding_radius());
+            assert!(df < 1e-4 && dt < 1e-4, "{name} {h}: {df} {dt}");
+        }
+    }
+}
+
+#[test]
+fn curved_contacts_follow_the_hertz_exponent() {
+    // Two rings of unit radius outside each other: the distance to b's centre line has
+    // level sets of radius 1 + m, so the reduced radius is R = 1 / (1 + 1 / 1.1) and
+    // F = k √R δ^{3/2} to leading order; the log-slope of F(δ) tends to 3/2.
+    let ring = sesp(2.0, 0.0, 0.1);
+    let force = |delta: f64| {
+        let (_, f, _) = totals(
+            &ring,
+            &Pose::new(0.0, 0.0, 0.0),
+            &ring,
+            &Pose::new(2.1 - delta, 0.0, 0.3),
+        );
+        f[0].hypot(f[1])
+    };
+    for delta in [1e-5, 1e-4, 1e-3] {
+        let f = force(delta);
+        let want = (1.1f64 / 2.1).sqrt() * delta.powf(1.5);
+        // the next order is δ / R relative
+        assert!(
+            (f / want - 1.0).abs() < 2.0 * delta,
+            "{delta}: {f} against {want}"
+        );
+        let slope = (force(1.01 * delta) / f).ln() / 1.01f64.ln();
+        assert!((slope - 1.5).abs() < 0.02, "{delta}: slope {slope}");
+    }
+}
+
+#[test]
+fn forces_do_not_depend_on_the_search_sampling() {
+    // The polyline only finds the overlaps; the integrals run on the exact curves.
+    for (name, a, pa, b, pb) in cases() {
+        let coarse = totals(&a, &pa, &b, &pb);
+        let fine_a = a.with_tolerance(1e-5).unwrap_or(a.clone());
+        let fine_b = b.with_tolerance(1e-5).unwrap_or(b.clone());
+        let fine = totals(&fine_a, &pa, &fine_b, &pb);
+        let scale = coarse.1[0].hypot(coarse.1[1]);
+        let df = (coarse.1[0] - fine.1[0]).hypot(coarse.1[1] - fine.1[1]) / scale;
+        let dt = (coarse.2[1] - fine.2[1]).abs() / (scale * b.bounding_radius());
+        assert!(df < 1e-6 && dt < 1e-6, "{name}: {df} {dt}");
+    }
+}
