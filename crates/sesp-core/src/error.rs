@@ -50,6 +50,17 @@ impl SespError {
     }
 }
 
+/// `x` for a message: as Rust writes it where that is short, else in exponent form
+/// (`1e300`, not three hundred digits; `1e-9`, not `0.000000001`).
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {

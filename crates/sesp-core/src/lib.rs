@@ -10,6 +10,7 @@
 //! - [`dynamics`]: Hertzian contacts, relaxation, quasi-static compression (packings).
 //! - [`rigidity`]: the (k, l) pebble game and rigid clusters.
 //! - [`error`]: the one error type.
+//! - [`memory`]: what a request may allocate (estimates checked before allocating).
 
 #![warn(missing_docs)]
 
@@ -17,6 +18,7 @@ pub mod analysis;
 pub mod dynamics;
 pub mod error;
 pub mod geometry;
+pub mod memory;
 pub mod rigidity;
 pub mod sampling;
 
