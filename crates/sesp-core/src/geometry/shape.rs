@@ -4,8 +4,9 @@
 use super::capsules::CapsuleTree;
 use super::curve::Chart;
 use super::superellipse::{sesp_centre_line, Superellipse};
-use super::union::{moments, rings, union_boundary, Moments};
+use super::union::{moments, ring_points, rings, union_boundary, union_boundary_watched, Moments};
 use crate::error::{positive, Result, SespError};
+use crate::sampling::streams::{Monitor, Unwatched};
 use std::f64::consts::TAU;
 
 /// Default chord tolerance of the adaptive sampling, in units of the curve's half-width.
@@ -71,6 +72,21 @@ impl Shape {
         aspect: f64,
         tolerance: Option<f64>,
     ) -> Result<Self> {
+        Self::sesp_watched(n, psi, thickness, m, aspect, tolerance, &mut Unwatched)
+    }
+
+    /// [`Shape::sesp`] whose exact union asks `monitor` whether to go on (a build at
+    /// the finest tolerance and the largest thickness takes seconds); stopped, it
+    /// returns [`SespError::Interrupted`].
+    pub fn sesp_watched(
+        n: f64,
+        psi: f64,
+        thickness: f64,
+        m: Option<f64>,
+        aspect: f64,
+        tolerance: Option<f64>,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Self> {
         let n = positive("n", n)?;
         let m = positive("m", m.unwrap_or(n))?;
         let aspect = positive("aspect", aspect)?;
@@ -122,7 +138,8 @@ impl Shape {
             vertices,
             closed,
             0.5 * thickness,
-        );
+            monitor,
+        )?;
         // The curve's true maximum radius can exceed the vertices' by the chord error.
         shape.bounding_radius += tolerance;
         shape.chart = Some(chart);
@@ -144,12 +161,13 @@ impl Shape {
     /// A disk of the given radius centred on the origin.
     pub fn disk(radius: f64) -> Result<Self> {
         let radius = positive("radius", radius)?;
-        Ok(Self::build(
+        Self::build(
             ShapeKind::Disk,
             vec![[0.0, 0.0]],
             false,
             radius,
-        ))
+            &mut Unwatched,
+        )
     }
 
     /// A rod (spherocylinder) along x, centred on the origin, with spine `length`.
@@ -157,16 +175,29 @@ impl Shape {
         let length = positive("length", length)?;
         let thickness = positive("thickness", thickness)?;
         let h = 0.5 * length;
-        Ok(Self::build(
+        Self::build(
             ShapeKind::Rod { length },
             vec![[-h, 0.0], [h, 0.0]],
             false,
             0.5 * thickness,
-        ))
+            &mut Unwatched,
+        )
     }
 
     /// A user polyline thickened to `thickness`; `closed` joins the last vertex to the first.
     pub fn polyline(vertices: &[[f64; 2]], thickness: f64, closed: bool) -> Result<Self> {
+        Self::polyline_watched(vertices, thickness, closed, &mut Unwatched)
+    }
+
+    /// [`Shape::polyline`] whose exact union asks `monitor` whether to go on: its cost
+    /// grows as the square of the vertices within a thickness of each other
+    /// ([`Shape::polyline_cost`]); stopped, it returns [`SespError::Interrupted`].
+    pub fn polyline_watched(
+        vertices: &[[f64; 2]],
+        thickness: f64,
+        closed: bool,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Self> {
         let thickness = positive("thickness", thickness)?;
         if vertices.is_empty() {
             return Err(SespError::invalid("vertices", "[]", "at least one vertex"));
@@ -191,10 +222,24 @@ impl Shape {
             v.pop();
         }
         let closed = closed && v.len() > 2;
-        Ok(Self::build(ShapeKind::Polyline, v, closed, 0.5 * thickness))
+        Self::build(ShapeKind::Polyline, v, closed, 0.5 * thickness, monitor)
     }
 
-    fn build(kind: ShapeKind, vertices: Vec<[f64; 2]>, closed: bool, radius: f64) -> Self {
+    /// The pairs of primitives (vertex disks, segment rectangles) that the exact union
+    /// of this polyline tests, estimated from a sample (`union::union_cost`): ~10⁷ a
+    /// second on one core. Dense or self-crossing polylines cost the square of their
+    /// vertex count (10⁴ vertices in a unit square, thickness 0.1: ~2·10⁸ pairs).
+    pub fn polyline_cost(vertices: &[[f64; 2]], thickness: f64, closed: bool) -> f64 {
+        super::union::union_cost(vertices, closed && vertices.len() > 2, 0.5 * thickness)
+    }
+
+    fn build(
+        kind: ShapeKind,
+        vertices: Vec<[f64; 2]>,
+        closed: bool,
+        radius: f64,
+        monitor: &mut dyn Monitor,
+    ) -> Result<Self> {
         let k = vertices.len();
         let mut segments: Vec<[[f64; 2]; 2]> = if k == 1 {
             vec![[vertices[0], vertices[0]]]
@@ -206,7 +251,7 @@ impl Shape {
         };
         segments.shrink_to_fit();
         let capsules = CapsuleTree::new(&segments);
-        let mass = moments(&union_boundary(&vertices, closed, radius));
+        let mass = moments(&union_boundary_watched(&vertices, closed, radius, monitor)?);
         let arc_length = segments
             .iter()
             .map(|[a, b]| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt())
@@ -216,7 +261,7 @@ impl Shape {
             .map(|p| p[0].hypot(p[1]))
             .fold(0.0, f64::max)
             + radius;
-        Shape {
+        Ok(Shape {
             kind,
             vertices,
             closed,
@@ -227,7 +272,7 @@ impl Shape {
             arc_length,
             bounding_radius,
             chart: None,
-        }
+        })
     }
 
     /// What the shape was built from.
@@ -290,12 +335,27 @@ impl Shape {
         self.bounding_radius
     }
     /// Boundary rings of the thick shape (outer counter-clockwise, holes clockwise), with
-    /// arcs drawn at most `max_step` radians per chord.
-    pub fn outline(&self, max_step: f64) -> Vec<Vec<[f64; 2]>> {
-        rings(
-            &union_boundary(&self.vertices, self.closed, self.radius),
-            max_step,
-        )
+    /// arcs drawn at most `max_step` radians per chord. Their points are counted first:
+    /// a step so fine that they would not fit in memory (a full circle at 1e-9 is 6·10⁹
+    /// points) is an error on `max_step` with the estimate.
+    pub fn outline(&self, max_step: f64) -> Result<Vec<Vec<[f64; 2]>>> {
+        if !(max_step.is_finite() && max_step > 0.0) {
+            return Err(SespError::invalid(
+                "max_step",
+                max_step,
+                "max_step must be finite and > 0 (radians)",
+            ));
+        }
+        let pieces = union_boundary(&self.vertices, self.closed, self.radius);
+        // the pieces' points, the rings made of them and the caller's arrays
+        crate::memory::check(
+            "max_step",
+            crate::error::num(max_step),
+            ring_points(&pieces, max_step),
+            3.0 * std::mem::size_of::<[f64; 2]>() as f64,
+            "the outline's points (coarser steps draw fewer)",
+        )?;
+        Ok(rings(&pieces, max_step))
     }
 }
 
@@ -329,6 +389,38 @@ mod tests {
         );
         assert!(s.centroid()[1].abs() < 1e-12);
         assert!(s.centroid()[0] < 0.0);
+    }
+
+    #[test]
+    fn a_sesp_of_tiny_n_is_the_cross_of_its_axes() {
+        // n -> 0: the curve hugs the axes, its flanks folding back on themselves to
+        // rounding (or exactly: below n ≈ 9.7e-4 the vertices underflow to 0). The
+        // aperture ψ = 1 opens +x: three arms of length 1 with half-disks at their tips
+        // (issue #31: 0.45178 for n <= 9.6e-4)
+        let t: f64 = 0.1;
+        let cross = 2.0 * t + (1.0 - t / 2.0) * t + 1.5 * PI * (t / 2.0).powi(2);
+        for n in [1e-4, 9e-4, 9.6e-4, 9.8e-4, 1e-3, 1e-2] {
+            let s = Shape::sesp(n, 1.0, t, None, 1.0, None).unwrap();
+            assert!(
+                (s.area() - cross).abs() < 1e-9,
+                "n = {n}: {} vs {cross}",
+                s.area()
+            );
+            assert!(s.centroid()[1].abs() < 1e-9, "n = {n}: {:?}", s.centroid());
+            let rings = s.outline(0.1).unwrap();
+            assert_eq!(rings.len(), 1, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn an_outline_too_fine_to_draw_is_refused() {
+        let s = Shape::sesp(2.0, PI, 0.1, None, 1.0, None).unwrap();
+        assert_eq!(s.outline(0.1).unwrap().len(), 1);
+        match s.outline(1e-300) {
+            Err(SespError::InvalidParameter { name, .. }) => assert_eq!(name, "max_step"),
+            other => panic!("{:?}", other.map(|r| r.len())),
+        }
+        assert!(s.outline(f64::NAN).is_err() && s.outline(0.0).is_err());
     }
 
     #[test]

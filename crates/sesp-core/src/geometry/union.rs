@@ -9,6 +9,8 @@
 //! left, are integrated with Green's theorem. Holes (the inside of a ring) come out with
 //! the right sign on their own.
 
+use crate::error::{Result, SespError};
+use crate::sampling::streams::{Monitor, Unwatched};
 use parry2d_f64::bounding_volume::Aabb;
 use parry2d_f64::math::Point;
 use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy};
@@ -54,8 +56,18 @@ pub struct Moments {
 
 #[derive(Clone, Copy)]
 enum Prim {
-    Disk { c: P, r: f64 },
-    Rect { a: P, e: P, len: f64, r: f64 },
+    Disk {
+        c: P,
+        r: f64,
+    },
+    /// `ang`: the direction of `e` (atan2), kept for the circle covers.
+    Rect {
+        a: P,
+        e: P,
+        len: f64,
+        r: f64,
+        ang: f64,
+    },
 }
 
 impl Prim {
@@ -65,7 +77,7 @@ impl Prim {
                 Point::new(c[0] - r, c[1] - r),
                 Point::new(c[0] + r, c[1] + r),
             ),
-            Prim::Rect { a, e, len, r } => {
+            Prim::Rect { a, e, len, r, .. } => {
                 let b = [a[0] + e[0] * len, a[1] + e[1] * len];
                 Aabb::new(
                     Point::new(a[0].min(b[0]) - r, a[1].min(b[1]) - r),
@@ -74,59 +86,195 @@ impl Prim {
             }
         }
     }
-
-    /// Is `p` strictly inside?
-    fn contains(&self, p: P) -> bool {
-        match *self {
-            Prim::Disk { c, r } => {
-                let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
-                dx * dx + dy * dy < r * r
-            }
-            Prim::Rect { a, e, len, r } => {
-                let (dx, dy) = (p[0] - a[0], p[1] - a[1]);
-                let u = dx * e[0] + dy * e[1];
-                let w = -dx * e[1] + dy * e[0];
-                u > 0.0 && u < len && w.abs() < r
-            }
-        }
-    }
 }
 
-/// The boundary of the union of a thick polyline, as oriented pieces.
-pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
+/// Segments whose ends lie within this × the shape's scale (its largest coordinate plus
+/// the half-width) of another segment's line are collinear with it. A centre line that
+/// folds back on itself, exactly (`[0, 0] → [1, 0] → [0, 0]`) or to rounding (the
+/// flanks of a SeSP of n → 0 lie on the axes to 1e-300), lays a rectangle over
+/// another; their long sides coincide, neither strictly covers the other, and the area
+/// counted that strip twice (issue #31: 0.1579 for 0.1079). So the part of a segment
+/// that runs along an earlier collinear one is cut away before the union (its
+/// rectangle lies inside the earlier one's, widened by this band; the vertex disks all
+/// stay): the union moves by at most the band times the length, 1e-9 relative, and
+/// what remains has no two coincident sides.
+pub const COINCIDENT: f64 = 1e-9;
+
+/// Primitives between two calls of the monitor in [`union_boundary_watched`] (each
+/// costs its overlapping neighbours: ~0.1–10 ms per call for the shapes that need it).
+const MONITOR_EVERY: usize = 256;
+
+/// The primitives of a thick polyline: its vertex disks (exact duplicates removed) and
+/// the rectangles of its segments, each cut where it runs along an earlier one
+/// ([`COINCIDENT`]).
+fn primitives(vertices: &[P], closed: bool, radius: f64) -> Vec<Prim> {
     let mut prims: Vec<Prim> = Vec::new();
     // Vertex disks, without exact duplicates (two identical circles would both claim the
     // same boundary).
-    let mut seen: Vec<P> = vertices.to_vec();
+    // (−0 is 0: sorted apart by total_cmp, the two copies of a point at the origin of a
+    // fold-back would each keep their circle)
+    let zero = |x: f64| if x == 0.0 { 0.0 } else { x };
+    let mut seen: Vec<P> = vertices.iter().map(|p| [zero(p[0]), zero(p[1])]).collect();
     seen.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
     seen.dedup();
     for &c in &seen {
         prims.push(Prim::Disk { c, r: radius });
     }
-    let n_seg = if closed && vertices.len() > 2 {
-        vertices.len()
-    } else {
-        vertices.len().saturating_sub(1)
-    };
-    for i in 0..n_seg {
-        let a = vertices[i];
-        let b = vertices[(i + 1) % vertices.len()];
-        let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-        if len > 0.0 {
-            prims.push(Prim::Rect {
-                a,
-                e: [(b[0] - a[0]) / len, (b[1] - a[1]) / len],
-                len,
-                r: radius,
-            });
-        }
+    for (a, b) in uncovered_segments(vertices, closed, radius) {
+        // hypot: a segment 1e-300 long has a direction too
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let e = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        prims.push(Prim::Rect {
+            a,
+            e,
+            len,
+            r: radius,
+            ang: e[1].atan2(e[0]),
+        });
     }
+    prims
+}
+
+/// The centre line's segments, each less the parts that run along an earlier segment
+/// (collinear within the [`COINCIDENT`] band and overlapping it). A remaining piece
+/// ends at a vertex: its own or the earlier segment's end, so every piece's ends carry
+/// a vertex disk.
+fn uncovered_segments(vertices: &[P], closed: bool, radius: f64) -> Vec<(P, P)> {
+    let k = vertices.len();
+    let n_seg = if closed && k > 2 {
+        k
+    } else {
+        k.saturating_sub(1)
+    };
+    let raw: Vec<(P, P)> = (0..n_seg)
+        .map(|i| (vertices[i], vertices[(i + 1) % k]))
+        .filter(|(a, b)| (b[0] - a[0]).hypot(b[1] - a[1]) > 0.0)
+        .collect();
+    let scale = vertices
+        .iter()
+        .fold(0.0f64, |s, p| s.max(p[0].abs()).max(p[1].abs()))
+        + radius;
+    let band = COINCIDENT * scale;
+    let boxes: Vec<Aabb> = raw
+        .iter()
+        .map(|(a, b)| {
+            Aabb::new(
+                Point::new(a[0].min(b[0]) - band, a[1].min(b[1]) - band),
+                Point::new(a[0].max(b[0]) + band, a[1].max(b[1]) + band),
+            )
+        })
+        .collect();
+    let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &boxes);
+    // kept pieces per raw segment, as (t0, p0, t1, p1) along the segment
+    let mut kept: Vec<Vec<(P, P)>> = Vec::with_capacity(raw.len());
+    let mut earlier: Vec<usize> = Vec::new();
+    for (j, &(a, b)) in raw.iter().enumerate() {
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let e = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        // distance from the segment's line, and position along it (0 at a, 1 at b)
+        let off = |p: P| ((p[0] - a[0]) * e[1] - (p[1] - a[1]) * e[0]).abs();
+        let at = |p: P| ((p[0] - a[0]) * e[0] + (p[1] - a[1]) * e[1]) / len;
+        let mut rest: Vec<(f64, P, f64, P)> = vec![(0.0, a, 1.0, b)];
+        earlier.clear();
+        earlier.extend(
+            bvh.intersect_aabb(&boxes[j])
+                .map(|i| i as usize)
+                .filter(|&i| i < j),
+        );
+        earlier.sort_unstable();
+        for &i in &earlier {
+            for &(p, q) in &kept[i] {
+                if off(p) > band || off(q) > band {
+                    continue;
+                }
+                let (mut t0, mut p0, mut t1, mut p1) = (at(p), p, at(q), q);
+                if t0 > t1 {
+                    std::mem::swap(&mut t0, &mut t1);
+                    std::mem::swap(&mut p0, &mut p1);
+                }
+                if (t1.min(1.0) - t0.max(0.0)) * len <= band {
+                    continue; // they only touch end to end
+                }
+                let mut next = Vec::with_capacity(rest.len() + 1);
+                for &(s0, q0, s1, q1) in &rest {
+                    if s1 <= t0 || s0 >= t1 {
+                        next.push((s0, q0, s1, q1));
+                        continue;
+                    }
+                    if s0 < t0 {
+                        next.push((s0, q0, t0, p0));
+                    }
+                    if s1 > t1 {
+                        next.push((t1, p1, s1, q1));
+                    }
+                }
+                rest = next;
+            }
+        }
+        kept.push(
+            rest.into_iter()
+                .filter(|&(s0, q0, s1, q1)| {
+                    (s1 - s0) * len > band && (q1[0] - q0[0]).hypot(q1[1] - q0[1]) > 0.0
+                })
+                .map(|(_, q0, _, q1)| (q0, q1))
+                .collect(),
+        );
+    }
+    kept.into_iter().flatten().collect()
+}
+
+/// How many pairs of primitives the exact union of this thick polyline tests
+/// (estimated from a sample of 256 primitives' overlapping neighbours, exact for fewer):
+/// its cost, which grows as the square of the vertices within a thickness of each
+/// other (a polyline of 10⁴ vertices in a unit square tests ~10⁸ pairs).
+pub fn union_cost(vertices: &[P], closed: bool, radius: f64) -> f64 {
+    let prims = primitives(vertices, closed, radius);
+    if prims.is_empty() {
+        return 0.0;
+    }
+    let aabbs: Vec<Aabb> = prims.iter().map(Prim::aabb).collect();
+    let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+    let picks = prims.len().min(256);
+    let step = prims.len() as f64 / picks as f64;
+    let hits: usize = (0..picks)
+        .map(|i| {
+            bvh.intersect_aabb(&aabbs[(i as f64 * step) as usize])
+                .count()
+        })
+        .sum();
+    hits as f64 * prims.len() as f64 / picks as f64
+}
+
+/// The boundary of the union of a thick polyline, as oriented pieces.
+pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
+    match union_boundary_watched(vertices, closed, radius, &mut Unwatched) {
+        Ok(pieces) => pieces,
+        Err(_) => unreachable!("an unwatched union is never stopped"),
+    }
+}
+
+/// [`union_boundary`] that asks `monitor` every few hundred primitives whether to go on
+/// (`(done, total, 0)`); stopped, it returns [`SespError::Interrupted`]. The union of a
+/// dense or self-crossing polyline costs the square of its vertex count
+/// ([`union_cost`]), so a build can take minutes and must hear Ctrl-C.
+pub fn union_boundary_watched(
+    vertices: &[P],
+    closed: bool,
+    radius: f64,
+    monitor: &mut dyn Monitor,
+) -> Result<Vec<Piece>> {
+    let prims = primitives(vertices, closed, radius);
     let aabbs: Vec<Aabb> = prims.iter().map(Prim::aabb).collect();
     let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
 
     let mut pieces = Vec::new();
     let mut cover: Vec<(f64, f64)> = Vec::new();
     for (k, prim) in prims.iter().enumerate() {
+        if k % MONITOR_EVERY == MONITOR_EVERY - 1
+            && !monitor.update(k as u64, prims.len() as u64, 0.0)
+        {
+            return Err(SespError::Interrupted);
+        }
         let others = || {
             bvh.intersect_aabb(&aabbs[k])
                 .map(|i| i as usize)
@@ -149,7 +297,7 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
                     pieces.push(Piece::Arc { c, r, t0, t1 });
                 }
             }
-            Prim::Rect { a, e, len, r } => {
+            Prim::Rect { a, e, len, r, .. } => {
                 let n = [-e[1], e[0]];
                 // Right side walks along e, left side walks back: the union is on the left.
                 let sides = [
@@ -186,7 +334,7 @@ pub fn union_boundary(vertices: &[P], closed: bool, radius: f64) -> Vec<Piece> {
             }
         }
     }
-    pieces
+    Ok(pieces)
 }
 
 /// Parameter interval of the line p0→p1 (s in [0, 1]) strictly inside `prim`.
@@ -210,7 +358,7 @@ fn line_cover(p0: P, p1: P, prim: &Prim, out: &mut Vec<(f64, f64)>) {
                 out.push((s0, s1));
             }
         }
-        Prim::Rect { a, e, len, r } => {
+        Prim::Rect { a, e, len, r, .. } => {
             let w = [p0[0] - a[0], p0[1] - a[1]];
             let (u0, du) = (w[0] * e[0] + w[1] * e[1], d[0] * e[0] + d[1] * e[1]);
             let (v0, dv) = (-w[0] * e[1] + w[1] * e[0], -d[0] * e[1] + d[1] * e[0]);
@@ -243,11 +391,20 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
     match *prim {
         Prim::Disk { c: c2, r: r2 } => {
             let (dx, dy) = (c2[0] - c[0], c2[1] - c[1]);
-            let d = (dx * dx + dy * dy).sqrt();
+            // hypot: disks 1e-300 apart (a SeSP's fold-back at n -> 0) are two, each
+            // covering half the other's circle, not one counted twice
+            let d2 = dx * dx + dy * dy;
+            let d = if d2 > 1e-200 { d2.sqrt() } else { dx.hypot(dy) };
             if d == 0.0 {
                 return r2 > r;
             }
-            let cosb = (r * r + d * d - r2 * r2) / (2.0 * r * d);
+            // equal radii (every shape's disks): d / 2r, which holds at d = 5e-324 too,
+            // where 2 r d underflows and the general form is 0 / 0 (found by hypothesis)
+            let cosb = if r == r2 {
+                0.5 * d / r
+            } else {
+                ((r - r2) * (r + r2) + d * d) / (2.0 * r * d)
+            };
             if cosb >= 1.0 {
                 return false;
             }
@@ -259,16 +416,18 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
             push_arc(alpha - beta, alpha + beta, out);
             false
         }
-        Prim::Rect { a, e, len, r: rr } => {
+        Prim::Rect {
+            a,
+            e,
+            len,
+            r: rr,
+            ang,
+        } => {
             // A rectangle of the same radius ending at this circle's centre covers, in
             // closed form, the directions within 90° of its segment (cut at its far end).
             let b = [a[0] + len * e[0], a[1] + len * e[1]];
             if rr == r && (c == a || c == b) {
-                let dir = if c == a {
-                    e[1].atan2(e[0])
-                } else {
-                    (-e[1]).atan2(-e[0])
-                };
+                let dir = if c == a { ang } else { ang + PI };
                 let q = len / r;
                 if q >= 1.0 {
                     push_arc(dir - FRAC_PI_2, dir + FRAC_PI_2, out);
@@ -279,67 +438,112 @@ fn circle_cover(c: P, r: f64, prim: &Prim, out: &mut Vec<(f64, f64)>) -> bool {
                 }
                 return false;
             }
-            let n = [-e[1], e[0]];
-            let corner = |u: f64, v: f64| [a[0] + u * e[0] + v * n[0], a[1] + u * e[1] + v * n[1]];
-            let q = [
-                corner(0.0, -rr),
-                corner(len, -rr),
-                corner(len, rr),
-                corner(0.0, rr),
-            ];
-            let mut angles: Vec<f64> = Vec::with_capacity(8);
-            for k in 0..4 {
-                segment_circle_angles(q[k], q[(k + 1) % 4], c, r, &mut angles);
+            // The circle's point at angle θ is inside iff each of the four constraints
+            // g + r cos(θ − φ) > 0 holds (u > 0, u < len, |v| < rr in the rectangle's
+            // frame): each holds on one arc around φ, and the cover is their
+            // intersection. In closed form, so a circle tangent to a side (a fold-back's
+            // end disk on the rectangle beside it) loses one point, not a half.
+            let w = [c[0] - a[0], c[1] - a[1]];
+            let (uc, vc) = (w[0] * e[0] + w[1] * e[1], -w[0] * e[1] + w[1] * e[0]);
+            let g = [uc, len - uc, rr - vc, rr + vc];
+            // most candidates of the box tree miss the circle: no trigonometry for them
+            if g.iter().any(|&g| g <= -r) {
+                return false;
             }
-            let at = |t: f64| [c[0] + r * t.cos(), c[1] + r * t.sin()];
-            if angles.is_empty() {
-                return prim.contains(at(0.0));
+            if g.iter().all(|&g| g >= r) {
+                return true;
             }
-            angles.sort_by(|x, y| x.total_cmp(y));
-            let m = angles.len();
-            for k in 0..m {
-                let t0 = angles[k];
-                let t1 = if k + 1 < m {
-                    angles[k + 1]
-                } else {
-                    angles[0] + TAU
-                };
-                if t1 - t0 <= 0.0 {
-                    continue;
+            let along = ang;
+            let across = along + FRAC_PI_2;
+            let mut cur = Arcs::full();
+            for (g, phi) in [
+                (g[0], along),
+                (g[1], along + PI),
+                (g[2], across + PI),
+                (g[3], across),
+            ] {
+                if g >= r {
+                    continue; // the whole circle (but for a tangent point) satisfies it
                 }
-                if prim.contains(at(0.5 * (t0 + t1))) {
-                    push_arc(t0, t1, out);
+                let beta = (-g / r).acos();
+                cur = cur.intersect(&Arcs::arc(phi - beta, phi + beta));
+                if cur.is_empty() {
+                    return false;
                 }
             }
+            if cur.is_full() {
+                return true;
+            }
+            out.extend_from_slice(cur.as_slice());
             false
         }
     }
 }
 
-/// Angles (in [0, 2π)) where the segment q0→q1 meets the circle (c, r).
-fn segment_circle_angles(q0: P, q1: P, c: P, r: f64, out: &mut Vec<f64>) {
-    let d = [q1[0] - q0[0], q1[1] - q0[1]];
-    let w = [q0[0] - c[0], q0[1] - c[1]];
-    let qa = d[0] * d[0] + d[1] * d[1];
-    if qa == 0.0 {
-        return;
+/// At most a few disjoint intervals of [0, 2π), sorted, without allocating.
+#[derive(Clone, Copy)]
+struct Arcs {
+    v: [(f64, f64); 8],
+    n: usize,
+}
+
+impl Arcs {
+    fn full() -> Self {
+        let mut a = Arcs {
+            v: [(0.0, 0.0); 8],
+            n: 1,
+        };
+        a.v[0] = (0.0, TAU);
+        a
     }
-    let qb = 2.0 * (w[0] * d[0] + w[1] * d[1]);
-    let qc = w[0] * w[0] + w[1] * w[1] - r * r;
-    let disc = qb * qb - 4.0 * qa * qc;
-    if disc < 0.0 {
-        return;
-    }
-    let sq = disc.sqrt();
-    // Corners of the rectangle lie on the circle of their own vertex: accept roots a
-    // rounding error outside [0, 1] so those breakpoints are never lost.
-    const SLACK: f64 = 1e-9;
-    for s in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
-        if (-SLACK..=1.0 + SLACK).contains(&s) {
-            let s = s.clamp(0.0, 1.0);
-            let p = [w[0] + s * d[0], w[1] + s * d[1]];
-            out.push(p[1].atan2(p[0]).rem_euclid(TAU));
+    /// The arc (t0, t1), t1 > t0, shorter than a turn.
+    fn arc(t0: f64, t1: f64) -> Self {
+        let mut a = Arcs {
+            v: [(0.0, 0.0); 8],
+            n: 0,
+        };
+        let s = t0.rem_euclid(TAU);
+        let e = s + (t1 - t0);
+        if e <= TAU {
+            a.v[0] = (s, e);
+            a.n = 1;
+        } else {
+            a.v[0] = (0.0, e - TAU);
+            a.v[1] = (s, TAU);
+            a.n = 2;
         }
+        a
+    }
+    fn as_slice(&self) -> &[(f64, f64)] {
+        &self.v[..self.n]
+    }
+    fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    fn is_full(&self) -> bool {
+        self.n == 1 && self.v[0] == (0.0, TAU)
+    }
+    fn intersect(&self, other: &Arcs) -> Arcs {
+        let mut out = Arcs {
+            v: [(0.0, 0.0); 8],
+            n: 0,
+        };
+        let (x, y) = (self.as_slice(), other.as_slice());
+        let (mut i, mut j) = (0, 0);
+        while i < x.len() && j < y.len() {
+            let lo = x[i].0.max(y[j].0);
+            let hi = x[i].1.min(y[j].1);
+            if hi > lo && out.n < out.v.len() {
+                out.v[out.n] = (lo, hi);
+                out.n += 1;
+            }
+            if x[i].1 < y[j].1 {
+                i += 1;
+            } else {
+                j += 1;
+            }
+        }
+        out
     }
 }
 
@@ -357,7 +561,7 @@ fn push_arc(t0: f64, t1: f64, out: &mut Vec<(f64, f64)>) {
 
 /// The parts of [lo, hi] not covered by the (open) intervals in `cover`.
 fn complement(cover: &mut [(f64, f64)], lo: f64, hi: f64) -> Vec<(f64, f64)> {
-    cover.sort_by(|x, y| x.0.total_cmp(&y.0));
+    cover.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut out = Vec::new();
     let mut cur = lo;
     for &(a, b) in cover.iter() {
@@ -436,6 +640,18 @@ pub fn moments(pieces: &[Piece]) -> Moments {
         }
     }
     m
+}
+
+/// How many points [`rings`] draws for `pieces` at `max_step` (infinite where a step
+/// would draw more than an f64 counts): what an outline costs before it is drawn.
+pub fn ring_points(pieces: &[Piece], max_step: f64) -> f64 {
+    pieces
+        .iter()
+        .map(|p| match *p {
+            Piece::Line { .. } => 2.0,
+            Piece::Arc { t0, t1, .. } => ((t1 - t0) / max_step).ceil().max(1.0) + 1.0,
+        })
+        .sum()
 }
 
 /// Chains boundary pieces into closed rings (outer boundaries counter-clockwise, holes
@@ -544,6 +760,251 @@ mod tests {
             outer - inner
         );
         assert!((m.mx / m.area - 0.5).abs() < 1e-12);
+    }
+
+    /// An independent union: area, first moments and polar moment of the thick
+    /// polyline by scanlines (each row's x-intervals of the vertex disks and segment
+    /// rectangles, merged), 8-point Gauss–Legendre in y on about `rows` sub-intervals
+    /// cut at every height where a disk or a rectangle corner starts or ends (where
+    /// the row's width jumps).
+    pub(super) fn scanline(v: &[P], closed: bool, r: f64, rows: usize) -> Moments {
+        let n_seg = if closed && v.len() > 2 {
+            v.len()
+        } else {
+            v.len().saturating_sub(1)
+        };
+        let quads: Vec<[P; 4]> = (0..n_seg)
+            .filter_map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                (len > 0.0).then(|| {
+                    let n = [-(b[1] - a[1]) / len * r, (b[0] - a[0]) / len * r];
+                    [
+                        [a[0] - n[0], a[1] - n[1]],
+                        [b[0] - n[0], b[1] - n[1]],
+                        [b[0] + n[0], b[1] + n[1]],
+                        [a[0] + n[0], a[1] + n[1]],
+                    ]
+                })
+            })
+            .collect();
+        let mut cuts: Vec<f64> = v.iter().flat_map(|c| [c[1] - r, c[1] + r]).collect();
+        cuts.extend(quads.iter().flatten().map(|q| q[1]));
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let (lo, hi) = (cuts[0], cuts[cuts.len() - 1]);
+        let mut m = Moments::default();
+        let mut iv: Vec<(f64, f64)> = Vec::new();
+        let mut row = |y: f64, h: f64, m: &mut Moments| {
+            iv.clear();
+            for c in v {
+                let dy = y - c[1];
+                if dy.abs() < r {
+                    let w = (r * r - dy * dy).sqrt();
+                    iv.push((c[0] - w, c[0] + w));
+                }
+            }
+            for q in &quads {
+                let (mut a, mut b) = (f64::INFINITY, f64::NEG_INFINITY);
+                for k in 0..4 {
+                    let (p, s) = (q[k], q[(k + 1) % 4]);
+                    if (p[1] - y) * (s[1] - y) <= 0.0 && p[1] != s[1] {
+                        let x = p[0] + (y - p[1]) / (s[1] - p[1]) * (s[0] - p[0]);
+                        a = a.min(x);
+                        b = b.max(x);
+                    }
+                }
+                if a < b {
+                    iv.push((a, b));
+                }
+            }
+            iv.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let add = |(a, b): (f64, f64), m: &mut Moments| {
+                m.area += (b - a) * h;
+                m.mx += 0.5 * (b * b - a * a) * h;
+                m.my += y * (b - a) * h;
+                m.j += ((b * b * b - a * a * a) / 3.0 + y * y * (b - a)) * h;
+            };
+            let mut cur: Option<(f64, f64)> = None;
+            for &(a, b) in &iv {
+                cur = match cur {
+                    Some((c0, c1)) if a <= c1 => Some((c0, c1.max(b))),
+                    Some(done) => {
+                        add(done, m);
+                        Some((a, b))
+                    }
+                    None => Some((a, b)),
+                };
+            }
+            if let Some(done) = cur {
+                add(done, m);
+            }
+        };
+        for w in cuts.windows(2) {
+            let (y0, y1) = (w[0], w[1]);
+            let parts = ((rows as f64 * (y1 - y0) / (hi - lo)).ceil() as usize).max(1);
+            let h = (y1 - y0) / parts as f64;
+            for p in 0..parts {
+                let mid = y0 + (p as f64 + 0.5) * h;
+                for k in 0..8 {
+                    let (x, wt) = if k < 4 {
+                        (GL_X[k], GL_W[k])
+                    } else {
+                        (-GL_X[k - 4], GL_W[k - 4])
+                    };
+                    row(mid + 0.5 * h * x, 0.5 * h * wt, &mut m);
+                }
+            }
+        }
+        m
+    }
+
+    /// Area, centroid and polar moment about the centroid agree to `tol` (relative to
+    /// the area, its extent and its moment).
+    fn agree(got: Moments, want: Moments, tol: f64, what: &str) {
+        let c = |m: Moments| [m.mx / m.area, m.my / m.area];
+        let inertia = |m: Moments| m.j - (m.mx * m.mx + m.my * m.my) / m.area;
+        let (cg, cw) = (c(got), c(want));
+        assert!(
+            (got.area - want.area).abs() <= tol * want.area,
+            "{what}: area {} vs {}",
+            got.area,
+            want.area
+        );
+        assert!(
+            (cg[0] - cw[0]).abs().max((cg[1] - cw[1]).abs()) <= tol.sqrt() * 1e-2,
+            "{what}: centroid {cg:?} vs {cw:?}"
+        );
+        assert!(
+            (inertia(got) - inertia(want)).abs() <= tol * inertia(want),
+            "{what}: inertia {} vs {}",
+            inertia(got),
+            inertia(want)
+        );
+    }
+
+    #[test]
+    fn a_centre_line_folded_back_counts_its_strip_once() {
+        // [0,0] → [1,0] → [0,0] is the stadium of [0,0] → [1,0]: issue #31 had 0.1579
+        let stadium = area(&[[0.0, 0.0], [1.0, 0.0]], false, 0.05);
+        assert!((stadium.area - (0.1 + PI * 0.0025)).abs() < 1e-14);
+        for v in [
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]],
+            vec![[0.0, 0.0], [1.0, 0.0], [0.5, 0.0]], // had 0.1329
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1e-12]],
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.25, 0.0]],
+            vec![[1.0, 0.0], [0.0, 0.0], [0.75, 0.0], [0.0, -0.0]],
+            // found by hypothesis: −0 and 0 sorted apart, two disks at one point
+            vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [-0.0, 0.0],
+                [0.0, 0.0],
+                [-0.0, -0.0],
+            ],
+        ] {
+            let m = area(&v, false, 0.05);
+            // the same union as the stadium, whose sides the fold-back no longer doubles
+            agree(m, stadium, 1e-9, &format!("{v:?}"));
+            assert_eq!(
+                rings(&union_boundary(&v, false, 0.05), 0.1).len(),
+                1,
+                "{v:?}"
+            );
+        }
+        // found by hypothesis: disks 5e-324 apart, whose general cover was 0 / 0 (area 0)
+        let d = area(&[[0.0, 0.0], [0.0, 5e-324], [0.0, 0.0]], false, 0.125);
+        assert!((d.area - PI * 0.125 * 0.125).abs() < 1e-15, "{}", d.area);
+        // closed: a square ring traced twice is the square ring
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let twice: Vec<P> = sq.iter().chain(sq.iter()).copied().collect();
+        agree(
+            area(&twice, true, 0.1),
+            area(&sq, true, 0.1),
+            1e-12,
+            "square twice",
+        );
+    }
+
+    #[test]
+    fn spikes_and_fold_backs_match_scanlines() {
+        let cases: [(&[P], bool, f64); 7] = [
+            // a spike: out and back at a small angle, the legs overlapping
+            (&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.02]], false, 0.05),
+            // a spike back along the same line, past the start
+            (&[[0.0, 0.0], [1.0, 0.0], [-0.3, 0.0]], false, 0.05),
+            // a hairpin whose legs meet face to face (gap = thickness)
+            (
+                &[[0.0, 0.0], [1.0, 0.0], [1.0, 0.1], [0.0, 0.1]],
+                false,
+                0.05,
+            ),
+            // a zigzag folded on itself with a tail
+            (
+                &[[0.0, 0.0], [1.0, 0.0], [0.2, 0.0], [0.8, 0.0], [0.5, 0.5]],
+                false,
+                0.07,
+            ),
+            // a closed triangle with a fold-back vertex
+            (
+                &[[0.0, 0.0], [1.0, 0.0], [0.5, 0.0], [0.5, 0.8]],
+                true,
+                0.04,
+            ),
+            // a cross traced from its centre, as a SeSP of n -> 0 is
+            (
+                &[
+                    [0.0, 0.0],
+                    [0.0, 1.0],
+                    [0.0, 0.0],
+                    [-1.0, 0.0],
+                    [-0.0, 0.0],
+                    [0.0, -1.0],
+                    [0.0, -0.0],
+                ],
+                false,
+                0.05,
+            ),
+            // the cross with legs 1e-300 apart
+            (
+                &[
+                    [1e-300, 0.0],
+                    [1e-300, 1.0],
+                    [-1e-300, 1e-300],
+                    [-1.0, 1e-300],
+                    [-1.0, -1e-300],
+                    [-1e-300, -1e-300],
+                    [-1e-300, -1.0],
+                ],
+                false,
+                0.05,
+            ),
+        ];
+        for (v, closed, r) in cases {
+            let got = area(v, closed, r);
+            let want = scanline(v, closed, r, 40_000);
+            // Gauss in rows between the cuts: exact but at the kinks where two rows'
+            // intervals merge and at the disks' tops (√ singularities): 1e-9 here
+            agree(got, want, 3e-9, &format!("{v:?}"));
+        }
+    }
+
+    #[test]
+    fn a_stopped_union_says_so() {
+        let v: Vec<P> = (0..2000).map(|i| [i as f64 * 1e-3, 0.0]).collect();
+        let mut calls = 0;
+        let mut stop = |_: u64, _: u64, _: f64| {
+            calls += 1;
+            false
+        };
+        assert_eq!(
+            union_boundary_watched(&v, false, 0.05, &mut stop).map(|p| p.len()),
+            Err(SespError::Interrupted)
+        );
+        assert_eq!(calls, 1);
+        // the cost estimate counts the overlapping pairs: ~100 neighbours per primitive
+        let cost = union_cost(&v, false, 0.05);
+        assert!((5e5..5e6).contains(&cost), "{cost}");
     }
 
     #[test]
