@@ -324,6 +324,9 @@ impl Game {
     }
 }
 
+/// Bytes of the game's state per body, its results and the caller's copies.
+const BODY_BYTES: usize = 160;
+
 fn check(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<()> {
     if k == 0 || k > 64 {
         return Err(SespError::invalid("k", k, "1 <= k <= 64"));
@@ -342,6 +345,15 @@ fn check(n: usize, bars: &[[u32; 2]], k: u32, l: u32) -> Result<()> {
             "fewer than 2^32 - 1 bodies",
         ));
     }
+    // per body: pebbles, two edge lists, search marks, parent, labels and the caller's
+    // copies of them (4e9 bodies are half a terabyte)
+    crate::memory::check(
+        "n_bodies",
+        n,
+        n as f64,
+        BODY_BYTES as f64,
+        "the game's state per body",
+    )?;
     for (e, b) in bars.iter().enumerate() {
         if b[0] as usize >= n || b[1] as usize >= n || b[0] == b[1] {
             return Err(SespError::invalid(

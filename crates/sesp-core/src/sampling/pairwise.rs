@@ -30,6 +30,11 @@ const BATCH: u64 = 64;
 pub const ANGLE_BINS: usize = 720;
 /// Fine bins in centre distance over [0, reach), reach = sum of the bounding radii.
 pub const RADIUS_BINS: usize = 960;
+/// Largest half-width of the sampled square in units of the reach (the sum of the
+/// bounding radii): a placement overlaps with probability ≈ A_ex / (2h)², 1e-6 of
+/// A_ex / reach² here, so a larger square only wastes samples (issue #31:
+/// `half_width=1e300` gave A_ex = NaN without an error).
+pub const MAX_HALF_WIDTH: f64 = 1e3;
 /// Fewest full chunks for a stratified run: its error comes from the spread of the
 /// chunk estimates, which needs a handful of them.
 pub const MIN_STRATIFIED_CHUNKS: u64 = 8;
@@ -115,8 +120,9 @@ pub struct Pairwise {
     pub reach: f64,
     /// The sampler used.
     pub sampler: Sampler,
-    /// Overlap count of each full chunk, in order (the stratified error bar).
-    pub chunk_overlaps: Vec<u64>,
+    /// The full chunks' overlap counts, summed as they come (the stratified error
+    /// bar): nothing is kept per chunk, so a run's memory does not grow with its size.
+    pub chunk_stats: ChunkStats,
     /// `[placements, overlaps]` per Δθ bin ([`ANGLE_BINS`] over [0, 2π)).
     pub angle_counts: Vec<[u64; 2]>,
     /// `[placements, overlaps]` per distance bin ([`RADIUS_BINS`] over [0, reach)).
@@ -151,19 +157,46 @@ impl Pairwise {
         let var_count = match self.sampler {
             Sampler::Random => n * p * (1.0 - p),
             Sampler::Stratified => {
-                let k = self.chunk_overlaps.len() as f64;
-                let mean = self.chunk_overlaps.iter().sum::<u64>() as f64 / k;
-                let s2 = self
-                    .chunk_overlaps
-                    .iter()
-                    .map(|&c| (c as f64 - mean).powi(2))
-                    .sum::<f64>()
-                    / (k - 1.0);
+                let k = self.chunk_stats.chunks as f64;
                 let rest = n - k * CHUNK as f64;
-                k * s2 + rest * p * (1.0 - p)
+                self.chunk_stats.var_sum() + rest * p * (1.0 - p)
             }
         };
         self.square_area() * var_count.sqrt() / n
+    }
+}
+
+/// Running sums of the full chunks' overlap counts c_k: their number, Σ c_k and
+/// Σ c_k², exact integers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ChunkStats {
+    /// Full chunks.
+    pub chunks: u64,
+    /// Σ c_k.
+    pub sum: u64,
+    /// Σ c_k².
+    pub sum_sq: u128,
+}
+
+impl ChunkStats {
+    /// Adds one full chunk's count.
+    pub fn add(&mut self, c: u64) {
+        self.chunks += 1;
+        self.sum += c;
+        self.sum_sq += c as u128 * c as u128;
+    }
+
+    /// k × the sample variance of the chunk counts, k s² = (k Σc² − (Σc)²) / (k − 1),
+    /// from the exact integer sums (no cancellation); NaN below two chunks.
+    pub fn var_sum(&self) -> f64 {
+        let k = self.chunks as u128;
+        if k < 2 {
+            return f64::NAN;
+        }
+        let sum = self.sum as u128;
+        // k Σc² ≥ (Σc)² (Cauchy–Schwarz); both below 2^64 · 2^64 · 4096² ≪ 2^128
+        let spread = k * self.sum_sq - sum * sum;
+        spread as f64 / (k - 1) as f64
     }
 }
 
@@ -193,14 +226,18 @@ pub fn pairwise(
     let reach = a.bounding_radius() + b.bounding_radius();
     let h = match spec.half_width {
         None => reach,
-        Some(h) if h.is_finite() && h >= reach => h,
+        Some(h) if h.is_finite() && h >= reach && h <= MAX_HALF_WIDTH * reach => h,
         Some(h) => {
             return Err(SespError::invalid(
                 "half_width",
-                h,
+                crate::error::num(h),
                 format!(
-                    "half_width >= {reach} (the sum of the bounding radii, so that every \
-                     overlapping placement lies in the sampled square), finite"
+                    "{reach} <= half_width <= {} (at least the sum of the bounding radii, \
+                     so that every overlapping placement lies in the sampled square; at \
+                     most {MAX_HALF_WIDTH:.0e} times it, beyond which hardly a placement \
+                     overlaps and A_ex = (2h)² × 0 / n is 0 ± 0, or NaN once (2h)² \
+                     overflows)",
+                    MAX_HALF_WIDTH * reach
                 ),
             ))
         }
@@ -224,7 +261,7 @@ pub fn pairwise(
         half_width: h,
         reach,
         sampler: spec.sampler,
-        chunk_overlaps: Vec::with_capacity(full as usize),
+        chunk_stats: ChunkStats::default(),
         angle_counts: vec![[0; 2]; ANGLE_BINS],
         radius_counts: vec![[0; 2]; RADIUS_BINS],
         x: Vec::new(),
@@ -232,6 +269,29 @@ pub fn pairwise(
         dtheta: Vec::new(),
         overlap: Vec::new(),
     };
+    // Kept samples are the only part that grows with the run: at most every sample,
+    // checked against what is left before the first one is drawn (with the caller's
+    // copy of the table), and reserved fallibly as they come.
+    if spec.keep != Keep::None {
+        let what = match spec.keep {
+            Keep::All => "the samples kept with keep=\"all\" (and the table made of them)",
+            _ => {
+                "the samples kept with keep=\"allowed\", at most all of them (and the \
+                  table made of them); keep=\"none\" keeps none"
+            }
+        };
+        crate::memory::check(
+            "samples",
+            spec.samples,
+            spec.samples as f64,
+            2.0 * KEPT_BYTES as f64,
+            what,
+        )?;
+        if spec.keep == Keep::All {
+            let n = usize::try_from(spec.samples).unwrap_or(usize::MAX);
+            reserve_kept(&mut out, n, spec.samples)?;
+        }
+    }
     let mut start = 0;
     while start < chunks {
         let end = (start + BATCH).min(chunks);
@@ -242,10 +302,12 @@ pub fn pairwise(
                 run_chunk(a, b, spec, h, reach, k, len)
             })
             .collect();
+        let fresh: usize = batch.iter().map(|c| c.x.len()).sum();
+        reserve_kept(&mut out, fresh, spec.samples)?;
         for (k, c) in (start..end).zip(batch) {
             out.overlaps += c.overlaps;
             if k < full {
-                out.chunk_overlaps.push(c.overlaps);
+                out.chunk_stats.add(c.overlaps);
             }
             for (t, s) in out.angle_counts.iter_mut().zip(&c.angle) {
                 t[0] += s[0];
@@ -268,6 +330,18 @@ pub fn pairwise(
         }
     }
     Ok(out)
+}
+
+/// Bytes of one kept sample: x, y, Δθ and the verdict.
+pub const KEPT_BYTES: usize = 3 * std::mem::size_of::<f64>() + std::mem::size_of::<bool>();
+
+/// Room for `n` more kept samples, or an error on `samples` if the allocator refuses.
+fn reserve_kept(out: &mut Pairwise, n: usize, samples: u64) -> Result<()> {
+    let what = "the kept samples";
+    crate::memory::reserve(&mut out.x, n, "samples", samples, what)?;
+    crate::memory::reserve(&mut out.y, n, "samples", samples, what)?;
+    crate::memory::reserve(&mut out.dtheta, n, "samples", samples, what)?;
+    crate::memory::reserve(&mut out.overlap, n, "samples", samples, what)
 }
 
 fn run_chunk(
@@ -395,7 +469,7 @@ mod tests {
         assert_eq!((tot, hits, rhits), (10_001, r.overlaps, r.overlaps));
         assert_eq!(r.x.len() as u64, 10_001 - r.overlaps);
         assert!(r.overlap.iter().all(|&o| !o));
-        assert_eq!(r.chunk_overlaps.len(), 2);
+        assert_eq!(r.chunk_stats.chunks, 2);
     }
 
     #[test]
@@ -412,8 +486,54 @@ mod tests {
         assert_eq!(err(sp), "half_width");
         sp.half_width = Some(f64::NAN);
         assert_eq!(err(sp), "half_width");
+        sp.half_width = Some(1e300);
+        assert_eq!(err(sp), "half_width");
+        sp.half_width = Some(1e3); // 1000 × the reach of 1: the largest
+        assert!(pairwise(&a, &a, &sp, &mut Unwatched).is_ok());
         assert!("some".parse::<Keep>().is_err());
         assert!("sobol".parse::<Sampler>().is_err());
+    }
+
+    #[test]
+    fn chunk_sums_give_the_spread_of_the_chunks() {
+        let mut st = ChunkStats::default();
+        for c in [10u64, 12, 11, 15] {
+            st.add(c);
+        }
+        // counts 10, 12, 11, 15: mean 12, Σ(c − 12)² = 14, s² = 14/3, k s² = 56/3
+        assert!((st.var_sum() - 56.0 / 3.0).abs() < 1e-12);
+        assert!(ChunkStats::default().var_sum().is_nan());
+    }
+
+    #[test]
+    fn a_run_too_large_to_keep_is_refused_before_it_starts() {
+        // 2^62 samples kept: exabytes; refused at once, naming samples and the estimate
+        let a = Shape::disk(0.5).unwrap();
+        let mut sp = spec(1 << 62, Sampler::Random);
+        sp.keep = Keep::All;
+        let mut calls = 0;
+        let mut count = |_: u64, _: u64, _: f64| {
+            calls += 1;
+            true
+        };
+        match pairwise(&a, &a, &sp, &mut count) {
+            Err(SespError::InvalidParameter { name, allowed, .. }) => {
+                assert_eq!(name, "samples");
+                assert!(
+                    allowed.contains("EB") || allowed.contains("e+"),
+                    "{allowed}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(calls, 0);
+        // with keep=none nothing grows: the same request starts (stopped at once here)
+        sp.keep = Keep::None;
+        let mut stop = |_: u64, _: u64, _: f64| false;
+        assert_eq!(
+            pairwise(&a, &a, &sp, &mut stop),
+            Err(SespError::Interrupted)
+        );
     }
 
     #[test]

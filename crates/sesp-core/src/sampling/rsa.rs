@@ -23,6 +23,10 @@ use std::f64::consts::TAU;
 /// Attempts between two calls of the monitor (≈ 10–50 ms).
 const REPORT_EVERY: u64 = 1 << 15;
 
+/// Bytes a placed particle takes until the caller holds its result: its pose and
+/// species here (with the vectors' growth), its cell-grid entry, and the caller's arrays.
+pub const PLACED_BYTES: usize = 128;
+
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RsaSpec {
@@ -110,6 +114,33 @@ fn check(shapes: &[&Shape], pbox: &PeriodicBox, spec: &RsaSpec) -> Result<()> {
         .max_by(|a, b| a.bounding_radius().total_cmp(&b.bounding_radius()))
         .expect("non-empty");
     pbox.check_pair(big, big)?;
+    // What a run can place is bounded by the box (particles do not overlap), the
+    // counts, the target and the attempt budget; their poses are checked against the
+    // memory left before the first is placed (a box of 1e5 holds 3·10¹⁰ semicircles).
+    let smallest = shapes
+        .iter()
+        .map(|s| s.area())
+        .fold(f64::INFINITY, f64::min);
+    let box_area = pbox.lx * pbox.ly;
+    let mut bound = (box_area / smallest).floor();
+    if let Some(t) = spec.target_fraction {
+        bound = bound.min((t * box_area / smallest).ceil() + 1.0);
+    }
+    if let Some(a) = spec.max_attempts {
+        bound = bound.min(a as f64);
+    }
+    if let Some(c) = &spec.counts {
+        bound = bound.min(c.iter().map(|&k| k as f64).sum());
+    }
+    crate::memory::check(
+        "box",
+        format!("({}, {})", pbox.lx, pbox.ly),
+        bound,
+        PLACED_BYTES as f64,
+        "the particles it can hold (box area / smallest particle area, or fewer by \
+         counts, target_fraction or max_attempts), each a pose in the engine and in the \
+         result; a smaller box, a target_fraction or max_attempts places fewer",
+    )?;
     if let Some(c) = &spec.counts {
         if c.len() != shapes.len() {
             return Err(SespError::invalid(
@@ -123,7 +154,6 @@ fn check(shapes: &[&Shape], pbox: &PeriodicBox, spec: &RsaSpec) -> Result<()> {
             .zip(shapes)
             .map(|(&k, s)| k as f64 * s.area())
             .sum();
-        let box_area = pbox.lx * pbox.ly;
         if area >= box_area {
             return Err(SespError::invalid(
                 "counts",
@@ -324,6 +354,31 @@ mod tests {
         assert_eq!(r.reason, StopReason::Interrupted);
         assert_eq!(r.attempts, REPORT_EVERY);
         assert!(!r.poses.is_empty());
+    }
+
+    #[test]
+    fn a_box_whose_particles_do_not_fit_in_memory_is_refused_before_placing() {
+        // issue #31: disperse(arc, 1e5) grew by 20 MB/s; 1e10 / 0.3 particles fit
+        let arc = [Shape::sesp(2.0, PI, 0.1, None, 1.0, Some(1e-3)).unwrap()];
+        let bx = PeriodicBox::new(1e7, 1e7).unwrap();
+        let mut calls = 0;
+        let mut count = |_: u64, _: u64, _: f64| {
+            calls += 1;
+            true
+        };
+        match rsa(&arc, &bx, &spec(), &mut count) {
+            Err(SespError::InvalidParameter { name, allowed, .. }) => {
+                assert_eq!(name, "box");
+                assert!(allowed.contains("at most"), "{allowed}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(calls, 0);
+        // the same box with a small attempt budget is a small run
+        let mut few = spec();
+        few.max_attempts = Some(100);
+        let r = rsa(&arc, &bx, &few, &mut Unwatched).unwrap();
+        assert_eq!((r.attempts, r.reason), (100, StopReason::Attempts));
     }
 
     #[test]
