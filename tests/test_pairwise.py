@@ -248,6 +248,9 @@ def test_parquet_round_trip(tmp_path):
         ({"samples": True}, "samples"),
         ({"samples": 1000, "half_width": 0.5}, "half_width"),
         ({"samples": 1000, "half_width": float("nan")}, "half_width"),
+        # A_ex was NaN without an error (issue #31)
+        ({"samples": 1000, "half_width": 1e300}, r"half_width = 1e\+?300 is out of range"),
+        ({"samples": 1000, "keep": ["all"]}, "keep"),
         ({"samples": 1000, "keep": "some"}, "keep"),
         ({"samples": 1000, "sampler": "sobol"}, "sampler"),
         ({"samples": 1000, "sampler": "stratified"}, "samples"),
@@ -329,3 +332,39 @@ def test_cli_pair(tmp_path):
         text=True,
     )
     assert bad.returncode == 2 and "samples" in bad.stderr
+
+
+def test_keep_none_streams_without_memory_per_sample():
+    # 1e15 samples with keep="none" aborted the interpreter (a per-chunk list of 2 TB):
+    # now the run starts at once, its counts summed as they come; stopped after a batch
+    s = sesp.Shape.sesp(2, math.pi)
+    calls = []
+
+    def stop(done, total):
+        calls.append((done, total))
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sesp.pairwise(s, 1e15, keep="none", progress=stop)
+    assert calls == [(64 * 4096, 10**15)]
+
+
+def test_samples_that_cannot_be_kept_are_refused_with_the_estimate():
+    s = sesp.Shape.sesp(2, math.pi)
+    with pytest.raises(sesp.ParameterError, match=r"samples = 1000000000000000 .* B each"):
+        sesp.pairwise(s, 1e15, keep="all")
+    with pytest.raises(sesp.ParameterError, match='keep="none" keeps none'):
+        sesp.pairwise(s, 1e15, keep="allowed")
+
+
+def test_stratified_error_bar_from_the_summed_chunks():
+    # the chunk counts are summed, not kept: the error bar is the one of their spread
+    s = sesp.Shape.sesp(2, math.pi)
+    r = sesp.pairwise(s, 16 * 4096 + 100, seed=4, keep="none", sampler="stratified")
+    chunks, total, squares = r._chunk_stats
+    assert chunks == 16 and total <= r.overlaps
+    k = chunks
+    spread = (k * squares - total**2) / (k - 1)
+    p = r.overlaps / r.samples
+    want = r.square_area * math.sqrt(spread + 100 * p * (1 - p)) / r.samples
+    assert r.excluded_area_stderr == pytest.approx(want, rel=1e-12)

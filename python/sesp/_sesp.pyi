@@ -27,6 +27,10 @@ class NativeShape:
     def polyline(
         vertices: npt.NDArray[np.float64], thickness: float, closed: bool
     ) -> NativeShape: ...
+    @staticmethod
+    def polyline_cost(
+        vertices: npt.NDArray[np.float64], thickness: float, closed: bool
+    ) -> float: ...
     @property
     def vertices(self) -> npt.NDArray[np.float64]: ...
     @property
@@ -78,6 +82,10 @@ def contacts(
     npt.NDArray[np.int64],
 ]: ...
 def num_threads() -> int: ...
+def available_memory() -> int | None: ...
+
+MEMORY_SHARE: float
+
 def pairwise(
     a: NativeShape,
     b: NativeShape,

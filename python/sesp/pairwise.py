@@ -74,7 +74,9 @@ class PairResult:
         self.chunk_size = int(raw["chunk_size"])
         self._angle_counts = np.asarray(raw["angle_counts"], dtype=np.uint64).reshape(-1, 2)
         self._radius_counts = np.asarray(raw["radius_counts"], dtype=np.uint64).reshape(-1, 2)
-        self._chunk_overlaps = np.asarray(raw["chunk_overlaps"], dtype=np.uint64)
+        # (full chunks, Σ overlaps, Σ overlaps²): the stratified error bar's sums; a run
+        # keeps nothing per chunk, so 1e15 samples with keep="none" take no memory
+        self._chunk_stats = tuple(int(v) for v in raw["chunk_stats"])
         if keep == "none":
             self.table = None
         else:
@@ -181,7 +183,7 @@ class PairResult:
             "seconds": self.seconds,
             "angle_counts": self._angle_counts.tolist(),
             "radius_counts": self._radius_counts.tolist(),
-            "chunk_overlaps": self._chunk_overlaps.tolist(),
+            "chunk_stats": list(self._chunk_stats),
         }
 
     def write_parquet(self, path: str | Path) -> Path:

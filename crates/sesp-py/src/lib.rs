@@ -153,7 +153,10 @@ impl PyShape {
         aspect: f64,
         tolerance: Option<f64>,
     ) -> PyResult<Self> {
-        let s = guarded(py, || Shape::sesp(n, psi, thickness, m, aspect, tolerance))?;
+        // watched: the finest tolerance at the largest thickness builds for seconds
+        let s = watched(py, None, |mon| {
+            Shape::sesp_watched(n, psi, thickness, m, aspect, tolerance, mon)
+        })?;
         Ok(PyShape { inner: Arc::new(s) })
     }
 
@@ -182,9 +185,24 @@ impl PyShape {
         closed: bool,
     ) -> PyResult<Self> {
         let v = points(py, "vertices", &vertices)?;
-        Ok(PyShape {
-            inner: Arc::new(guarded(py, || Shape::polyline(&v, thickness, closed))?),
-        })
+        // watched: the exact union of a dense polyline costs the square of its vertices
+        let s = watched(py, None, |mon| {
+            Shape::polyline_watched(&v, thickness, closed, mon)
+        })?;
+        Ok(PyShape { inner: Arc::new(s) })
+    }
+
+    /// Estimated pairs of primitives the exact union of this polyline tests (its cost:
+    /// ~1e7 a second), before building it.
+    #[staticmethod]
+    fn polyline_cost(
+        py: Python<'_>,
+        vertices: PyReadonlyArray2<'_, f64>,
+        thickness: f64,
+        closed: bool,
+    ) -> PyResult<f64> {
+        let v = points(py, "vertices", &vertices)?;
+        guarded(py, || Ok(Shape::polyline_cost(&v, thickness, closed)))
     }
 
     /// Centre-line vertices, (k, 2).
@@ -264,16 +282,8 @@ impl PyShape {
         py: Python<'py>,
         max_step: f64,
     ) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
-        if !(max_step.is_finite() && max_step > 0.0) {
-            return Err(param(
-                py,
-                "max_step",
-                max_step,
-                "max_step must be finite and > 0 (radians)",
-            ));
-        }
         let s = self.inner.clone();
-        let rings = guarded(py, move || Ok(s.outline(max_step)))?;
+        let rings = guarded(py, move || s.outline(max_step))?;
         Ok(rings
             .into_iter()
             .map(|r| Array2::from_shape_fn((r.len(), 2), |(i, j)| r[i][j]).into_pyarray(py))
@@ -461,10 +471,8 @@ fn pairwise<'py>(
     d.set_item("chunk_size", sampling::pairwise::CHUNK)?;
     d.set_item("angle_counts", counts(&r.angle_counts).into_pyarray(py))?;
     d.set_item("radius_counts", counts(&r.radius_counts).into_pyarray(py))?;
-    d.set_item(
-        "chunk_overlaps",
-        Array1::from_vec(r.chunk_overlaps).into_pyarray(py),
-    )?;
+    let st = r.chunk_stats;
+    d.set_item("chunk_stats", (st.chunks, st.sum, st.sum_sq))?;
     d.set_item("x", Array1::from_vec(r.x).into_pyarray(py))?;
     d.set_item("y", Array1::from_vec(r.y).into_pyarray(py))?;
     d.set_item("dtheta", Array1::from_vec(r.dtheta).into_pyarray(py))?;
@@ -1050,6 +1058,13 @@ fn wrapping(
     Ok(w.into_iter().map(|[x, y]| (x, y)).collect())
 }
 
+/// Bytes this process can still allocate as far as the system says (None: unknown):
+/// what the core checks its estimates against (`sesp_core::memory`).
+#[pyfunction]
+fn available_memory() -> Option<u64> {
+    sesp_core::memory::available()
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -1073,6 +1088,8 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(wrapping, m)?)?;
     m.add_function(wrap_pyfunction!(network_rigidity, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(available_memory, m)?)?;
+    m.add("MEMORY_SHARE", sesp_core::memory::SHARE)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
