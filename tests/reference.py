@@ -62,3 +62,40 @@ def placed_many(geom, poses):
         return np.stack([x, y], axis=-1).reshape(-1, 2)
 
     return shapely.transform(geoms, move)
+
+
+def thick_polyline(vertices, t: float, closed: bool = False, quad_segs: int = 1024):
+    """The union of disks of diameter ``t`` along the polyline (closed: back to its first
+    vertex): shapely's union of each segment's stadium, an independent union for
+    fold-backs and spikes. (Not the buffer of the whole line: GEOS's buffer of a line
+    that runs back over itself lost a leg's width, 0.311 for 0.352.)"""
+    v = [tuple(p) for p in np.asarray(vertices, dtype=float)]
+    if closed:
+        v = v + v[:1]
+    parts = [shapely.Point(p).buffer(t / 2, quad_segs=quad_segs) for p in v]
+    parts += [
+        shapely.LineString([a, b]).buffer(t / 2, quad_segs=quad_segs)
+        for a, b in zip(v, v[1:], strict=False)
+        if a != b
+    ]
+    return shapely.union_all(parts)
+
+
+def moments(geom) -> tuple[float, np.ndarray, float]:
+    """Area, centroid and polar moment about the centroid (unit density) of a shapely
+    (multi)polygon, from its rings by Green's theorem (exteriors counter-clockwise,
+    holes clockwise)."""
+    polys = list(geom.geoms) if hasattr(geom, "geoms") else [geom]
+    a = mx = my = j = 0.0
+    for p in polys:
+        p = shapely.geometry.polygon.orient(p, 1.0)
+        for ring in [p.exterior, *p.interiors]:
+            xy = np.asarray(ring.coords)
+            x0, y0, x1, y1 = xy[:-1, 0], xy[:-1, 1], xy[1:, 0], xy[1:, 1]
+            cross = x0 * y1 - x1 * y0
+            a += cross.sum() / 2
+            mx += ((x0 + x1) * cross).sum() / 6
+            my += ((y0 + y1) * cross).sum() / 6
+            j += ((x0**2 + x0 * x1 + x1**2 + y0**2 + y0 * y1 + y1**2) * cross).sum() / 12
+    c = np.array([mx / a, my / a])
+    return a, c, j - a * float(c @ c)

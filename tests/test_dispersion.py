@@ -151,6 +151,17 @@ def test_counts_and_budgets():
         ({"box": 10, "counts": [-1]}, sesp.ParameterError, "counts"),
         ({"box": 10, "max_failures": 0}, sesp.ParameterError, "max_failures"),
         ({"box": 10, "max_attempts": 0.5}, sesp.ParameterError, "max_attempts"),
+        # read as an 8 x 8 box before (issue #31)
+        ({"box": "88"}, sesp.ParameterError, "box = '88' must be"),
+        ({"box": [8, "8"]}, sesp.ParameterError, "box"),
+        ({"box": 10, "counts": [2**64]}, sesp.ParameterError, r"counts\[0\]"),
+        ({"box": 10, "counts": ["a"]}, sesp.ParameterError, r"counts\[0\] = 'a'"),
+        ({"box": 10, "counts": True}, sesp.ParameterError, "counts = True"),
+        ({"box": 10, "counts": [True]}, sesp.ParameterError, "counts"),
+        ({"box": 10, "seed": True}, sesp.ParameterError, "seed"),
+        # 3e10 semicircles fit: 4 TB of poses, refused before placing the first (it
+        # grew by 20 MB/s)
+        ({"box": 1e5}, sesp.ParameterError, r"box = \(100000, 100000\) .*at most"),
     ],
 )
 def test_bad_input_names_the_parameter(kwargs, err, name):
@@ -178,11 +189,25 @@ def test_parquet_round_trip_and_plot(tmp_path):
         sesp.Configuration(c.poses, shapes[:1], c.box, c.species)
 
 
+@pytest.mark.parametrize(
+    ("poses", "needle"),
+    [
+        ([[1.0, float("nan"), 0.0]], r"poses\[0\] = \[1.0, nan, 0.0\]: every pose must be finite"),
+        ([[1.0, 2.0, float("inf")]], "finite"),
+        ([[1.0, 2.0 + 1j, 0.0]], "complex"),  # lost its imaginary part before
+        ([["1", "2", "3"]], "real numbers"),
+    ],
+)
+def test_a_configuration_refuses_poses_that_are_no_poses(poses, needle):
+    with pytest.raises(sesp.ParameterError, match=needle):
+        sesp.Configuration(poses, sesp.Shape.disk(0.5), 10)
+
+
 CTRL_C = """
 import sys, sesp
 print("start", flush=True)
 try:
-    sesp.disperse(sesp.Shape.disk(0.01), 2000, max_failures=10**15, progress=False)
+    sesp.disperse(sesp.Shape.disk(0.01), 100, max_failures=10**15, progress=False)
 except sesp.Interrupted as stop:
     c = stop.partial
     print("interrupted", c.n, c.stop_reason, flush=True)

@@ -175,3 +175,17 @@ def test_crossing_centre_lines_have_a_finite_normal():
     # the cheapest way out is to slide the vertical rod up by the length below the axis
     assert c.depths[0] == pytest.approx(0.7 + 0.1, rel=1e-9)
     np.testing.assert_allclose(n, [0, 1], atol=1e-12)
+
+
+def test_input_that_was_misread_is_refused():
+    arc = sesp.Shape.sesp(2, math.pi)
+    with pytest.raises(sesp.ParameterError, match="box = '88'"):
+        sesp.distance(arc, (0, 0, 0), arc, (3, 0, 0), box="88")  # an 8 x 8 box before
+    with pytest.raises(sesp.ParameterError, match="complex"):
+        sesp.overlaps(arc, (0, 0, 0), arc, (1 + 2j, 0, 0))  # lost its imaginary part
+    with pytest.raises(sesp.ParameterError, match=r"a = 'arc' must be a sesp.Shape"):
+        sesp.overlaps("arc", (0, 0, 0), arc, (1, 0, 0))  # an AttributeError before
+    with pytest.raises(sesp.ParameterError, match="b = None"):
+        sesp.contacts(arc, (0, 0, 0), None, (1, 0, 0))
+    with pytest.raises(sesp.ParameterError, match="pose_b"):
+        sesp.overlaps(arc, (0, 0, 0), arc, [(1, True, "x")])

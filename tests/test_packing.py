@@ -98,6 +98,17 @@ def test_lbfgs_same_run_on_one_and_two_threads():
         ({"counts": [3]}, "counts"),
         ({"phi_step": 0}, "phi_step"),
         ({"tolerance": float("nan")}, "tolerance"),
+        # issue #31: an OverflowError, "pose_a = (NaN, ...)", a BoxTooSmallError about a
+        # box the user never gave, millions placed before a no, a TypeError
+        ({"counts": [2**64, 0]}, r"counts\[0\] = 18446744073709551616 must be"),
+        ({"counts": ["a", 1]}, r"counts\[0\] = 'a'"),
+        ({"counts": True}, "counts = True"),
+        ({"stiffness": 1e300}, r"stiffness = 1e\+300 is out of range: 1e-12 <= stiffness"),
+        ({"shapes": sesp.Shape.sesp(2, 3.14), "counts": 4}, r"counts = \[4\]: the start box"),
+        ({"shapes": sesp.Shape.disk(0.5), "counts": 10**12}, r"counts = \[1000000000000\].*needs"),
+        ({"phi_step": 1e-12}, r"phi_step = 1e-12 is out of range.*increments"),
+        ({"checkpoint": 5}, "checkpoint = 5 must be a file path"),
+        ({"checkpoint": "no/such/folder/run.ckpt"}, "folder 'no/such/folder' does not exist"),
     ],
 )
 def test_bad_input_names_the_parameter(kwargs, name):
@@ -310,3 +321,13 @@ def test_rlp_by_the_rigidity_matrix_matches_the_game_for_disks():
         sesp.pack(disks, [12, 12], rigidity="svd", progress=False)
     with pytest.raises(sesp.errors.ParameterError, match="rigidity.*3000 bodies"):
         sesp.pack(disks, [1600, 1600], rigidity="matrix", progress=False, max_steps=10)
+
+
+def test_very_many_increments_warn_with_the_estimate():
+    with pytest.warns(UserWarning, match=r"phi_step = 1e-05 takes up to 4.2e\+04 increments"):
+        with pytest.raises(KeyboardInterrupt):
+            sesp.pack(DISKS, [8, 8], phi_step=1e-5, phi_max=0.52, progress=_stop)
+
+
+def _stop(done, total):
+    raise KeyboardInterrupt

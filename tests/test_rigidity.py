@@ -239,3 +239,13 @@ def test_bad_input_names_the_parameter():
         pebble_game(-1, [[0, 1]])
     assert pebble_game(3, np.zeros((0, 2), dtype=int)).floppy_modes == 9
     assert math.isclose(pebble_game(1, []).largest_cluster_fraction(), 0.0)
+    # an OverflowError from the binding before (issue #31)
+    with pytest.raises(sesp.ParameterError, match=r"k = 1099511627776 is out of range: 1 <= k"):
+        pebble_game(2, [[0, 1]], k=2**40)
+    with pytest.raises(sesp.ParameterError, match="l = 1099511627776"):
+        pebble_game(2, [[0, 1]], l=2**40)
+    with pytest.raises(sesp.ParameterError, match="k = True"):
+        pebble_game(2, [[0, 1]], k=True)
+    # 4e9 bodies: half a terabyte of state, refused with the estimate before allocating
+    with pytest.raises(sesp.ParameterError, match=r"n_bodies = 4294967290 is out of range.*B each"):
+        pebble_game(2**32 - 6, [[0, 1]])

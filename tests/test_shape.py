@@ -1,12 +1,13 @@
 """Shapes: analytic areas, agreement with an independent reference, bad input."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 import sesp
-from reference import thick
+from reference import moments, thick, thick_polyline
 
 TAU = 2 * math.pi
 
@@ -125,3 +126,128 @@ def test_bad_polyline_input():
         sesp.Shape.polyline([[0, 0], [np.nan, 1]], 0.1)
     with pytest.raises(sesp.ParameterError, match="radius"):
         sesp.Shape.disk(0)
+
+
+# -- fold-backs, spikes and n -> 0 (issue #31) ------------------------------------------
+
+FOLD_BACKS = {
+    # the issue's reproducers: the strip counted twice (0.157854, centroid x 0.3416)
+    "back to the start": [[0, 0], [1, 0], [0, 0]],
+    "back to the middle": [[0, 0], [1, 0], [0.5, 0]],  # had 0.132854
+    "back to rounding": [[0, 0], [1, 0], [0, 1e-12]],
+    "back past the start": [[0, 0], [1, 0], [-0.3, 0]],
+    "zigzag on one line": [[0, 0], [1, 0], [0.2, 0], [0.8, 0], [0.5, 0.5]],
+    "spike at a small angle": [[0, 0], [1, 0], [0, 0.02]],
+    "spike out of a corner": [[0, 0], [1, 0], [1, 1], [1, 0.3], [0.4, 0.4]],
+    "traced twice": [[0, 0], [1, 0], [1, 1], [0, 0], [1, 0], [1, 1]],
+    # found by hypothesis: -0 and 0 kept two disks at the origin; sesp against GEOS's
+    # buffer of the whole line, which lost a leg here (0.311 for 0.352)
+    "back to minus zero": [[0, 0], [0, -1], [-0.0, 0], [0, 0]],
+    "back over a leg": [[0, -0.0625], [-1, 0], [0, -0.125], [0, 0], [0, -0.0625]],
+    # and disks 5e-324 apart (area 0)
+    "subnormal step": [[0, 0], [0, 5e-324], [0, 0]],
+}
+
+
+@pytest.mark.parametrize("name", FOLD_BACKS)
+def test_fold_backs_match_an_independent_union(name):
+    v = FOLD_BACKS[name]
+    s = sesp.Shape.polyline(v, 0.1)
+    area, centroid, inertia = moments(thick_polyline(v, 0.1))
+    # shapely's arcs are chords of 1024 per quarter turn: 3e-8 of a disk's area, less
+    # of the shape's
+    assert s.area == pytest.approx(area, rel=1e-6)
+    np.testing.assert_allclose(s.centroid, centroid, atol=1e-6)
+    assert s.inertia == pytest.approx(inertia, rel=1e-6)
+
+
+def test_the_issue_fold_back_is_the_stadium():
+    stadium = sesp.Shape.rod(1.0, 0.1)
+    s = sesp.Shape.polyline([[0, 0], [1, 0], [0, 0]], 0.1)
+    assert s.area == pytest.approx(stadium.area, rel=1e-12)  # 0.107854, not 0.157854
+    np.testing.assert_allclose(s.centroid, [0.5, 0.0], atol=1e-12)
+    assert s.inertia == pytest.approx(stadium.inertia, rel=1e-12)
+    assert len(s.outline()) == 1
+
+
+@pytest.mark.parametrize("n", [1e-4, 9e-4, 9.6e-4, 9.8e-4, 1e-3, 1e-2])
+def test_a_sesp_of_tiny_n_is_the_cross_of_its_axes(n):
+    # n -> 0 hugs the axes: arms up, left and down from the centre (psi = 1 opens +x),
+    # each folding back on itself. The issue had 0.45178 for n <= 9.6e-4 (Monte Carlo:
+    # 0.307 +- 0.002); shapely's union of the three arms is the reference.
+    t = 0.1
+    s = sesp.Shape.sesp(n, 1.0, t)
+    cross = [[0, 1], [0, 0], [-1, 0], [0, 0], [0, -1]]
+    area, centroid, inertia = moments(thick_polyline(cross, t))
+    assert s.area == pytest.approx(area, rel=1e-6)
+    assert s.area == pytest.approx(2 * t + (1 - t / 2) * t + 1.5 * math.pi * (t / 2) ** 2)
+    np.testing.assert_allclose(s.centroid, centroid, atol=1e-6)
+    assert s.inertia == pytest.approx(inertia, rel=1e-6)
+
+
+def test_an_outline_that_does_not_fit_in_memory_is_refused():
+    arc = sesp.Shape.sesp(2, math.pi)
+    with pytest.raises(sesp.ParameterError, match=r"max_step = 1e-9 is out of range.*GB"):
+        arc.outline(1e-9)  # 6e9 points: aborted the interpreter before
+    assert len(arc.outline(0.01)) == 1
+
+
+def test_a_slow_polyline_warns_with_its_estimate():
+    # 8000 random vertices at thickness 0.3 test ~1.5e8 pairs: half a minute. The
+    # warning comes before the build; as an error here, nothing is built.
+    v = np.random.default_rng(0).random((8000, 2))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(UserWarning, match=r"about \d+ s on one core.*Ctrl-C"):
+            sesp.Shape.polyline(v, 0.3)
+    # a dense smooth curve is no warning
+    phi = np.linspace(0, 3, 2000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sesp.Shape.polyline(np.column_stack([np.cos(phi), np.sin(phi)]), 0.05)
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_slow_polyline():
+    from subprocesses import interrupted
+
+    code = (
+        "import numpy as np, sesp, warnings; warnings.simplefilter('ignore'); "
+        "v = np.random.default_rng(0).random((6000, 2)); print('start', flush=True); "
+        "sesp.Shape.polyline(v, 0.3)"
+    )
+    rc, _, seconds = interrupted(code, after=1.0)
+    assert rc != 0 and seconds < 5, (rc, seconds)
+
+
+@pytest.mark.parametrize(
+    "text", ["pi/0", "--1", ".", "e", "1e", "deg", "180 degrees", "pi/", "2pi/0.0"]
+)
+def test_bad_angle_strings_are_parameter_errors(text):
+    with pytest.raises(sesp.ParameterError, match="psi"):
+        sesp.Shape.sesp(2, text)
+
+
+@pytest.mark.parametrize(
+    ("d", "needle"),
+    [
+        ({"kind": "sesp", "psi": 1.0}, r"lacks \['n'\]"),
+        ({"kind": "disk"}, r"lacks \['thickness'\]"),
+        ({"kind": "disk", "thickness": 0.2, "radius": 5}, r"\['radius'\] are unknown"),
+        ({"kind": "rod", "length": 1}, "lacks"),
+        ({"kind": "polyline", "thickness": 0.1}, "vertices"),
+        ({"n": 2, "psi": 1}, "kind = None"),
+        ({"kind": "blob"}, "kind = 'blob'"),
+        (5, "must be a table"),
+    ],
+)
+def test_from_dict_names_the_missing_or_unknown_key(d, needle):
+    with pytest.raises(sesp.ParameterError, match=needle):
+        sesp.Shape.from_dict(d)
+
+
+def test_polyline_vertices_must_be_real_numbers():
+    with pytest.raises(sesp.ParameterError, match="complex"):
+        sesp.Shape.polyline([[0, 0], [1, 1j]], 0.1)
+    with pytest.raises(sesp.ParameterError, match="closed"):
+        sesp.Shape.polyline([[0, 0], [1, 0]], 0.1, closed="no")

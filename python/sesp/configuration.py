@@ -43,11 +43,16 @@ class Configuration:
     """
 
     def __init__(self, poses, shapes, box, species=None, provenance: dict | None = None):
-        p = np.asarray(poses, dtype=np.float64)
+        p = _convert.real_array("poses", poses, "an (N, 3) array of (x, y, angle)")
         if p.size == 0:
             p = p.reshape(0, 3)
         if p.ndim != 2 or p.shape[1] != 3:
             raise ParameterError(f"poses has shape {p.shape}; it must be (N, 3)")
+        if not np.isfinite(p).all():
+            row = int(np.flatnonzero(~np.isfinite(p).all(axis=1))[0])
+            raise ParameterError(
+                f"poses[{row}] = {p[row].tolist()}: every pose must be finite (x, y, angle)"
+            )
         self.poses = np.ascontiguousarray(p)
         self.shapes = shape_list(shapes)
         self.box = _convert.box_sides(box)
@@ -55,7 +60,9 @@ class Configuration:
             sp = np.zeros(len(p), dtype=np.int32)
         else:
             sp = np.asarray(species)
-            if sp.shape != (len(p),) or (len(sp) and not np.issubdtype(sp.dtype, np.integer)):
+            if sp.shape != (len(p),) or (
+                len(sp) and (sp.dtype.kind not in "iu" or sp.dtype == np.bool_)
+            ):
                 raise ParameterError(f"species must be {len(p)} integers, one per pose")
             if len(sp) and (sp.min() < 0 or sp.max() >= len(self.shapes)):
                 raise ParameterError(

@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from . import _convert, _sesp
 from ._progress import progress_callback
 from .configuration import Configuration, shape_list
@@ -65,16 +63,7 @@ def disperse(
     attempts = None if max_attempts is None else _convert.count("max_attempts", max_attempts)
     seed = _convert.seed_value(seed)
     if counts is not None:
-        c = np.asarray(counts)
-        if (
-            c.shape != (len(shapes),)
-            or not (np.issubdtype(c.dtype, np.integer) or np.all(np.mod(c, 1) == 0))
-            or np.any(c < 0)
-        ):
-            raise ParameterError(
-                f"counts = {counts!r} must be {len(shapes)} non-negative integers, one per shape"
-            )
-        counts = [int(v) for v in c]
+        counts = _convert.counts("counts", counts, len(shapes))
     smallest = min(s.area for s in shapes)
     long_run = lx * ly / smallest > 2000
     total_hint = sum(counts) if counts else 0

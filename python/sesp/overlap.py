@@ -16,12 +16,19 @@ from .errors import ParameterError
 from .shape import Shape
 
 
+def _shapes(a: object, b: object) -> None:
+    for name, s in (("a", a), ("b", b)):
+        if not isinstance(s, Shape):
+            raise ParameterError(f"{name} = {s!r} must be a sesp.Shape (e.g. sesp.Shape.sesp(...))")
+
+
 def overlaps(a: Shape, pose_a, b: Shape, pose_b, box=None):
     """Whether thick shapes ``a`` at ``pose_a`` and ``b`` at ``pose_b`` intersect.
 
     Single poses give a bool; (N, 3) arrays (or one pose against N) give a bool array.
     Two shapes overlap iff their centre lines come closer than the sum of half-widths.
     """
+    _shapes(a, b)
     pa, pb, single = _convert.pose_pair(pose_a, pose_b)
     out = _sesp.overlaps_many(a._native, pa, b._native, pb, _convert.box(box))
     return bool(out[0]) if single else out
@@ -29,6 +36,7 @@ def overlaps(a: Shape, pose_a, b: Shape, pose_b, box=None):
 
 def distance(a: Shape, pose_a, b: Shape, pose_b, box=None):
     """Signed surface distance: centre-line distance minus the half-widths (< 0 overlapping)."""
+    _shapes(a, b)
     pa, pb, single = _convert.pose_pair(pose_a, pose_b)
     out = _sesp.distance_many(a._native, pa, b._native, pb, _convert.box(box))
     return float(out[0]) if single else out
@@ -56,6 +64,7 @@ class Contacts:
 
 def contacts(a: Shape, pose_a, b: Shape, pose_b, box=None) -> Contacts:
     """Every place where ``a`` and ``b`` touch; a concave pair can touch at several."""
+    _shapes(a, b)
     pa, _ = _convert.poses("pose_a", pose_a)
     pb, _ = _convert.poses("pose_b", pose_b)
     if len(pa) != 1 or len(pb) != 1:

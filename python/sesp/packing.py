@@ -244,6 +244,56 @@ class PackingRun:
         return f"<PackingRun {self.summary()}>"
 
 
+#: Hertz k: the protocol is invariant in it, and beyond these forces overflow (issue #31:
+#: 1e300 ended in NaN poses)
+STIFFNESS = (1e-12, 1e12)
+#: bytes a packing holds per body (poses, forces, velocities, its Verlet list with each
+#: pair's segment pairs, the network, the kept frames and their contacts, the result's
+#: copies; measured ~1 kB for semicircles), per increment (a row in the engine, the
+#: table and each checkpoint's copy) and per body of a frame kept by frame_every
+BODY_BYTES = 4096
+ROW_BYTES = 512
+FRAME_BODY_BYTES = 512
+#: increments (phi_max - phi_start) / phi_step beyond which pack warns: each is a
+#: relaxation of every body
+MANY_INCREMENTS = 10_000
+
+
+def _check_size(shapes, counts, phi_start, phi_step, phi_max, frame_every) -> None:
+    """Refuses, before anything runs, a packing whose start box cannot hold its bodies
+    or whose state does not fit in memory, and warns of one with very many increments."""
+    area = float(sum(k * s.area for k, s in zip(counts, shapes, strict=True)))
+    reach = max(s.bounding_radius for s in shapes)
+    side = math.sqrt(area / phi_start)
+    if side < 4 * reach:
+        need = math.ceil(sum(counts) * (4 * reach / side) ** 2)
+        raise ParameterError(
+            f"counts = {counts}: the start box at phi_start = {phi_start:g} is {side:.3g} "
+            f"wide, less than 4 bounding radii ({4 * reach:.3g}), so a body would meet its "
+            f"own periodic image; use at least {need} particles (or a lower phi_start)"
+        )
+    bodies = sum(counts)
+    increments = max(phi_max - phi_start, 0.0) / phi_step
+    frames = 0.0 if not frame_every else min(increments, 1.0 / frame_every)
+    need = bodies * BODY_BYTES + increments * ROW_BYTES + frames * bodies * FRAME_BODY_BYTES
+    _convert.memory(
+        "counts" if bodies * BODY_BYTES >= increments * ROW_BYTES else "phi_step",
+        counts if bodies * BODY_BYTES >= increments * ROW_BYTES else phi_step,
+        need,
+        f"a packing of {bodies} bodies with up to {increments:.3g} increments of "
+        f"{phi_step:g} from phi_start to phi_max",
+    )
+    if increments > MANY_INCREMENTS:
+        warnings.warn(
+            f"pack: phi_step = {phi_step:g} takes up to {increments:.3g} increments from "
+            f"phi_start = {phi_start:g} to phi_max = {phi_max:g}, each a relaxation of "
+            f"{bodies} bodies (the default 0.02 takes {(phi_max - phi_start) / 0.02:.0f}; "
+            "the transitions are bisected to `precision` in any case)",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
 def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_start: float):
     """The random dispersion a packing starts from (what :func:`pack` compresses, and
     what :func:`sesp.lammps.write_scene` hands LAMMPS): ``counts`` particles added at
@@ -373,13 +423,7 @@ def pack(
     ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
     """
     shapes = shape_list(shapes)
-    if isinstance(counts, int | np.integer) and not isinstance(counts, bool):
-        counts = [int(counts)]
-    c = np.asarray(counts)
-    if c.shape != (len(shapes),) or not np.issubdtype(c.dtype, np.integer) or np.any(c < 0):
-        raise ParameterError(
-            f"counts = {counts!r} must be {len(shapes)} non-negative integers, one per shape"
-        )
+    c = np.array(_convert.counts("counts", counts, len(shapes)), dtype=np.int64)
     if c.sum() < 2:
         raise ParameterError(f"counts = {counts!r}: a packing needs at least 2 particles")
     seed = _convert.seed_value(seed)
@@ -399,6 +443,12 @@ def pack(
         ("dt_factor", dt_factor),
     ):
         _convert.positive(name, v)
+    if not STIFFNESS[0] <= stiffness <= STIFFNESS[1]:
+        raise ParameterError(
+            f"stiffness = {stiffness!r} is out of range: {STIFFNESS[0]:g} <= stiffness <= "
+            f"{STIFFNESS[1]:g} (the protocol does not depend on k: rest, onset and time "
+            "step are relative to it; beyond, forces and energies overflow or underflow)"
+        )
     if relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
@@ -443,6 +493,7 @@ def pack(
             raise ParameterError(
                 f"frame_every = {frame_every!r} is out of range: 0 < frame_every < 1 (or None)"
             )
+    _check_size(shapes, [int(k) for k in c], phi_start, phi_step, phi_max, frame_every)
     thin = min(s.thickness for s in shapes)
     parameters = {
         "counts": [int(k) for k in c],
@@ -466,6 +517,8 @@ def pack(
         "until": until,
         "sesp_version": _sesp.__version__,
     }
+    if checkpoint is not None:
+        checkpoint = _convert.new_file("checkpoint", checkpoint)
     saved = _read_checkpoint(checkpoint, parameters, shapes) if checkpoint is not None else None
     if saved is not None:
         start = Configuration(saved["poses"], shapes, saved["box"], saved["species"])

@@ -110,8 +110,15 @@ def pebble_game(n_bodies: int, bars, k: int = 3, l: int = 3) -> PebbleResult:  #
     """The (k, l) pebble game on ``n_bodies`` bodies joined by ``bars`` (an (E, 2)
     integer array of body indices; parallel bars allowed). See :class:`PebbleResult`."""
     for name, v in (("n_bodies", n_bodies), ("k", k), ("l", l)):
-        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 0:
+        if isinstance(v, bool | np.bool_) or not isinstance(v, int | np.integer) or v < 0:
             raise ParameterError(f"{name} = {v!r} must be a non-negative integer")
+    # the engine's ranges, checked here too: beyond 2**32 the numbers would not reach it
+    if not 1 <= k <= 64:
+        raise ParameterError(f"k = {k!r} is out of range: 1 <= k <= 64")
+    if not l < 2 * k:
+        raise ParameterError(f"l = {l!r} is out of range: 0 <= l < 2k = {2 * k}")
+    if n_bodies >= 2**32 - 1:
+        raise ParameterError(f"n_bodies = {n_bodies!r} is out of range: fewer than 2^32 - 1 bodies")
     b = np.asarray(bars)
     if b.size == 0:
         b = np.zeros((0, 2), dtype=np.int64)

@@ -13,6 +13,7 @@ the rotation of the body frame in radians.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -21,6 +22,26 @@ from .errors import ParameterError
 
 DEFAULT_TOLERANCE: float = _sesp.DEFAULT_TOLERANCE
 """Default chord tolerance of the adaptive sampling (units of the curve's half-width)."""
+
+#: the keys :meth:`Shape.from_dict` reads for each kind (``kind`` itself aside)
+KEYS = {
+    "sesp": ("n", "psi", "thickness", "m", "aspect", "tolerance"),
+    "disk": ("thickness",),
+    "rod": ("length", "thickness"),
+    "polyline": ("vertices", "thickness", "closed"),
+}
+_REQUIRED = {
+    "sesp": ("n", "psi"),
+    "disk": ("thickness",),
+    "rod": ("length", "thickness"),
+    "polyline": ("vertices", "thickness"),
+}
+
+#: pairs of primitives the exact union tests per second on one core (measured 3-6e6
+#: on dense and self-crossing polylines): a polyline whose estimated build exceeds
+#: :data:`SLOW_BUILD` seconds warns first
+UNION_PAIRS_PER_SECOND = 4e6
+SLOW_BUILD = 10.0
 
 
 class Shape:
@@ -91,13 +112,32 @@ class Shape:
 
     @classmethod
     def polyline(cls, vertices, thickness: float, closed: bool = False) -> Shape:
-        """Any polyline ``vertices`` ((k, 2) array, body frame) thickened to ``thickness``."""
-        v = np.ascontiguousarray(np.asarray(vertices, dtype=np.float64))
+        """Any polyline ``vertices`` ((k, 2) array, body frame) thickened to ``thickness``.
+
+        Its exact union costs the square of the vertices within a thickness of each
+        other (10⁴ vertices in a unit square at thickness 0.1: ~2·10⁸ pairs, a minute):
+        a build estimated to take more than :data:`SLOW_BUILD` seconds warns with the
+        estimate first, and Ctrl-C stops it."""
+        v = np.ascontiguousarray(
+            _convert.real_array("vertices", vertices, "a (k, 2) array of points")
+        )
         if v.ndim != 2 or v.shape[1] != 2:
             raise ParameterError(f"vertices has shape {v.shape}; it must be (k, 2)")
-        return cls(
-            _sesp.NativeShape.polyline(v, _convert.real("thickness", thickness), bool(closed))
-        )
+        if not isinstance(closed, bool | np.bool_):
+            raise ParameterError(f"closed = {closed!r} must be True or False")
+        t = _convert.real("thickness", thickness)
+        if len(v) > 256 and math.isfinite(t) and t > 0 and np.isfinite(v).all():
+            seconds = _sesp.NativeShape.polyline_cost(v, t, bool(closed)) / UNION_PAIRS_PER_SECOND
+            if seconds > SLOW_BUILD:
+                warnings.warn(
+                    f"Shape.polyline: the exact union of {len(v)} vertices at thickness "
+                    f"{t:g} tests about {seconds * UNION_PAIRS_PER_SECOND:.2g} pairs of "
+                    f"primitives, about {seconds:.0f} s on one core (it grows as the square "
+                    "of the vertices within a thickness of each other); Ctrl-C stops it",
+                    UserWarning,
+                    stacklevel=2,
+                )
+        return cls(_sesp.NativeShape.polyline(v, t, bool(closed)))
 
     @property
     def vertices(self) -> np.ndarray:
@@ -155,23 +195,38 @@ class Shape:
 
     @classmethod
     def from_dict(cls, d: dict) -> Shape:
-        """The shape :meth:`to_dict` described."""
+        """The shape :meth:`to_dict` described (a scene's ``[[shapes]]`` table): ``kind``
+        and that kind's keys (:data:`KEYS`); a missing or unknown key is an error."""
+        if not isinstance(d, dict):
+            raise ParameterError(
+                f"shape = {d!r} must be a table (dict) with a 'kind' and its parameters"
+            )
         d = dict(d)
         kind = d.pop("kind", None)
-        t = d.get("thickness")
+        if not isinstance(kind, str) or kind not in KEYS:
+            raise ParameterError(
+                f"kind = {kind!r} is not a shape kind: one of 'sesp', 'disk', 'rod', 'polyline'"
+            )
+        unknown = sorted(set(d) - set(KEYS[kind]))
+        if unknown:
+            raise ParameterError(
+                f"shape keys {unknown} are unknown for kind = {kind!r}; known: {list(KEYS[kind])}"
+            )
+        missing = [k for k in _REQUIRED[kind] if k not in d]
+        if missing:
+            raise ParameterError(
+                f"shape of kind = {kind!r} lacks {missing}; it needs {list(_REQUIRED[kind])}"
+            )
+        t = d.get("thickness", 0.1)
         if kind == "sesp":
             return cls.sesp(
                 d["n"], d["psi"], t, d.get("m"), d.get("aspect", 1.0), d.get("tolerance")
             )
         if kind == "disk":
-            return cls.disk(t / 2)
+            return cls.disk(_convert.real("thickness", t) / 2)
         if kind == "rod":
             return cls.rod(d["length"], t)
-        if kind == "polyline":
-            return cls.polyline(d["vertices"], t, d.get("closed", False))
-        raise ParameterError(
-            f"kind = {kind!r} is not a shape kind: one of 'sesp', 'disk', 'rod', 'polyline'"
-        )
+        return cls.polyline(d["vertices"], t, d.get("closed", False))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Shape) and self.to_dict() == other.to_dict()
