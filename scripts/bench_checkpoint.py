@@ -1,21 +1,21 @@
 """What a packing checkpoint costs: the same compression of N bidisperse disks
 (1 : 1.4) with and without ``checkpoint=``, in the same run, with the checkpoint's size
-and the time one write takes. Every accepted increment writes the whole state (start,
-last frame, kept frames with their contacts, rows), so the cost is a write of a few MB
-at N = 10⁴ against a relaxation of 10⁴ bodies.
+and the time one write and one checked read take. Every accepted increment writes the
+whole state (start, last frame, kept frames with their contacts, rows), so the cost is a
+write of a few MB at N = 10⁴ against a relaxation of 10⁴ bodies.
 
     RAYON_NUM_THREADS=1 python scripts/bench_checkpoint.py [N] [phi_max]
 """
 
 from __future__ import annotations
 
-import pickle
 import platform
 import tempfile
 import time
 from pathlib import Path
 
 import sesp
+from sesp import _container
 from sesp._files import atomic_write
 
 
@@ -39,8 +39,7 @@ def main(n: int, phi_max: float) -> None:
             atomic_write(ck, body)
         write = (time.perf_counter() - t) / 5
         t = time.perf_counter()
-        with open(ck, "rb") as f:
-            pickle.load(f)
+        _container.read(ck, "packing checkpoint", "checkpoint")  # with its hashes checked
         read = time.perf_counter() - t
     rows = len(plain.table)
     same = plain.table.drop("seconds").equals(kept.table.drop("seconds"))

@@ -203,6 +203,30 @@ def test_a_configuration_refuses_poses_that_are_no_poses(poses, needle):
         sesp.Configuration(poses, sesp.Shape.disk(0.5), 10)
 
 
+def test_a_damaged_configuration_file_is_refused(tmp_path):
+    # of 200 single-bit flips, 127 read back as silently different poses (one pose sum
+    # was -9.5e294) and one raised a polars PanicException (issue #31)
+    from damage import flip_bits
+
+    c = sesp.disperse(sesp.Shape.sesp(2, math.pi), 12, max_failures=300, seed=2)
+    data = c.to_parquet_bytes()
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.parquet",
+        sesp.Configuration.read_parquet,
+        lambda b: np.array_equal(b.poses, c.poses) and b.provenance == c.provenance,
+    )
+    # the rest hit bytes that hold no data (padding, statistics, the writer's name)
+    assert counts["refused"] > 100, counts
+    # a valid file whose poses lie far outside the box (written by hand)
+    far = sesp.Configuration([[1e6, 0.0, 0.0]], sesp.Shape.disk(0.5), 10)
+    far.write_parquet(tmp_path / "far.parquet")
+    with pytest.raises(sesp.ParameterError, match="outside the box"):
+        sesp.Configuration.read_parquet(tmp_path / "far.parquet")
+    with pytest.raises(sesp.ParameterError, match="folder"):
+        c.write_parquet(tmp_path / "missing" / "c.parquet")
+
+
 CTRL_C = """
 import sys, sesp
 print("start", flush=True)

@@ -100,3 +100,25 @@ def test_load_gives_lazy_frames_over_a_study(tmp_path):
     assert joined.to_dicts() == [{"n": 2.0, "a_ex": 6.6, "phi": 0.5}]
     with pytest.raises(sesp.ParameterError, match="no Parquet"):
         sesp.load(tmp_path / "empty")
+
+
+def test_a_damaged_gsd_file_is_a_sesp_error(tmp_path):
+    # bit flips gave UnicodeDecodeError / JSONDecodeError (issue #31), or could read back
+    # as other poses: every frame's sesp data now carry a SHA-256
+    from damage import flip_bits
+
+    conf = sesp.disperse(sesp.Shape.sesp(2, 3.14, 0.2), 9, max_failures=200, seed=1)
+    path = conf.write_gsd(tmp_path / "c.gsd")
+    data = path.read_bytes()
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.gsd",
+        sesp.exchange.read_gsd,
+        lambda c: np.array_equal(c.poses, conf.poses) and c.box == conf.box,
+        flips=150,
+    )
+    assert counts["refused"] > 0, counts
+    back = sesp.exchange.read_gsd(path)
+    assert back.box == conf.box  # the exact float64 box, not GSD's float32
+    with pytest.raises(sesp.ParameterError, match="is not a file"):
+        sesp.exchange.read_gsd(tmp_path / "missing.gsd")

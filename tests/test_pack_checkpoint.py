@@ -13,6 +13,7 @@ import time
 import pytest
 
 import sesp
+from sesp import _container
 
 DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]
 ARGS = {"seed": 1, "frame_every": 0.1, "progress": False}
@@ -76,17 +77,21 @@ def test_a_killed_run_resumes_to_the_uninterrupted_run(tmp_path):
     while time.monotonic() < deadline and rows < 10:
         time.sleep(0.02)
         if ck.exists():
-            with open(ck, "rb") as f:
-                rows = pickle.load(f)["rows"]
+            rows = saved_rows(ck)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    with open(ck, "rb") as f:  # the file is whole whenever the kill came
-        killed_at = pickle.load(f)["rows"]
+    killed_at = saved_rows(ck)  # the file is whole whenever the kill came
     full = sesp.pack(DISKS, counts, **ARGS)
     assert 10 <= killed_at < len(full.table), "the kill came too late to test"
     resumed = sesp.pack(DISKS, counts, checkpoint=ck, **ARGS)
     assert resumed.resumed_at == killed_at
     same_run(resumed, full)
+
+
+def saved_rows(ck) -> int:
+    """The rows a checkpoint holds (it is read and checked whole)."""
+    head, _ = _container.read(ck, "packing checkpoint", "checkpoint")
+    return head["rows"]
 
 
 def test_a_checkpoint_of_another_run_is_refused(small, tmp_path):
@@ -97,14 +102,73 @@ def test_a_checkpoint_of_another_run_is_refused(small, tmp_path):
     with pytest.raises(sesp.ParameterError, match="shapes"):
         sesp.pack(DISKS[::-1], [16, 16], checkpoint=ck, **ARGS)
     junk = tmp_path / "junk"
-    junk.write_bytes(b"\x00 not a pickle")
-    with pytest.raises(sesp.ParameterError, match="not a readable checkpoint"):
+    junk.write_bytes(b"\x00 not a checkpoint")
+    with pytest.raises(sesp.ParameterError, match="not a readable sesp packing checkpoint"):
         sesp.pack(DISKS, [16, 16], checkpoint=junk, **ARGS)
-    # the right header around damaged native bytes: refused by the core, not run
-    with open(ck, "rb") as f:
-        saved = pickle.load(f)
-    saved["state"] = saved["state"][: len(saved["state"]) // 2]
-    with open(ck, "wb") as f:
-        pickle.dump(saved, f)
+    # the right header around damaged native bytes (hashes recomputed, as a tool that
+    # rewrote the file would): refused by the core, not run
+    head, members = _container.read(ck, "packing checkpoint", "checkpoint")
+    members["state"] = members["state"][: len(members["state"]) // 2]
+    _container.write(ck, "packing checkpoint", head, members)
     with pytest.raises(sesp.ParameterError, match="checkpoint"):
         sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
+
+
+class _Exploit:
+    def __init__(self, target):
+        self.target = target
+
+    def __reduce__(self):
+        return (open, (self.target, "w"))
+
+
+def test_a_crafted_pickle_is_never_run(tmp_path):
+    # issue #31: the checkpoint was unpickled, so this wrote a file before sesp said "not
+    # a sesp packing checkpoint"; now a checkpoint is data (zip of JSON and bytes)
+    ck, witness = tmp_path / "run.checkpoint", tmp_path / "ran"
+    ck.write_bytes(pickle.dumps({"kind": "sesp packing checkpoint", "x": _Exploit(str(witness))}))
+    with pytest.raises(sesp.ParameterError, match="not a readable sesp packing checkpoint"):
+        sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
+    assert not witness.exists()
+
+
+def test_a_state_spliced_onto_another_header_is_refused(tmp_path):
+    # issue #31: seed 0's header on seed 1's state gave the seed-1 packing labelled seed 0
+    a, b = tmp_path / "a.ckpt", tmp_path / "b.ckpt"
+    sesp.pack(DISKS, [16, 16], checkpoint=a, **(ARGS | {"seed": 0, "phi_max": 0.3}))
+    sesp.pack(DISKS, [16, 16], checkpoint=b, **(ARGS | {"seed": 1, "phi_max": 0.3}))
+    import zipfile
+
+    spliced = tmp_path / "spliced.ckpt"
+    with zipfile.ZipFile(a) as za, zipfile.ZipFile(b) as zb:
+        with zipfile.ZipFile(spliced, "w") as out:
+            for info in za.infolist():
+                src = zb if info.filename == "data/state" else za
+                out.writestr(info, src.read(info.filename))
+    with pytest.raises(sesp.ParameterError, match="does not match its (checksum|manifest)"):
+        sesp.pack(DISKS, [16, 16], checkpoint=spliced, **(ARGS | {"seed": 0, "phi_max": 0.3}))
+
+
+def test_a_damaged_checkpoint_is_refused_whatever_bit_flips(small, tmp_path):
+    from damage import flip_bits
+
+    ck = tmp_path / "run.checkpoint"
+    sesp.pack(DISKS, [16, 16], checkpoint=ck, **(ARGS | {"phi_max": 0.2}))
+    data = ck.read_bytes()
+    parameters = None
+
+    def read(path):
+        from sesp.packing import _read_checkpoint
+
+        return _read_checkpoint(path, parameters, DISKS)
+
+    head, members = _container.read(ck, "packing checkpoint", "checkpoint")
+    parameters = head["parameters"]
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.ckpt",
+        read,
+        lambda saved: saved["state"] == members["state"] and saved["rows"] == head["rows"],
+        flips=100,
+    )
+    assert counts["refused"] >= 90, counts

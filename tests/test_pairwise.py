@@ -368,3 +368,24 @@ def test_stratified_error_bar_from_the_summed_chunks():
     p = r.overlaps / r.samples
     want = r.square_area * math.sqrt(spread + 100 * p * (1 - p)) / r.samples
     assert r.excluded_area_stderr == pytest.approx(want, rel=1e-12)
+
+
+def test_a_damaged_pairwise_file_is_refused(tmp_path):
+    # of 200 single-bit flips, 185 went undetected (issue #31): now every one is refused
+    # or reads back the same result
+    from damage import flip_bits
+
+    r = sesp.pairwise(sesp.Shape.sesp(2, math.pi), 3000, seed=1, keep="all")
+    data = r.to_parquet_bytes()
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.parquet",
+        sesp.PairResult.read_parquet,
+        lambda b: b.table.equals(r.table) and b.excluded_area == r.excluded_area,
+    )
+    assert counts["refused"] >= 190, counts
+    (tmp_path / "junk.parquet").write_bytes(b"PAR1 not really")
+    with pytest.raises(sesp.ParameterError, match="junk.parquet"):
+        sesp.PairResult.read_parquet(tmp_path / "junk.parquet")
+    with pytest.raises(sesp.ParameterError, match="is not a file"):
+        sesp.PairResult.read_parquet(tmp_path / "missing.parquet")

@@ -9,7 +9,6 @@ metadata and draws itself with matplotlib.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from . import _convert, _sesp
+from . import _convert, _parquet, _sesp
 from .errors import ParameterError
 from .shape import Shape
 
@@ -29,6 +28,22 @@ def shape_list(shapes: object) -> list[Shape]:
     if isinstance(shapes, Sequence) and shapes and all(isinstance(s, Shape) for s in shapes):
         return list(shapes)
     raise ParameterError("shapes must be a sesp.Shape or a non-empty list of them")
+
+
+def _check_in_box(conf: Configuration, where: str) -> None:
+    """Poses read from a file lie in the box or its neighbouring images (a packing's bodies
+    drift a little past the edges between wraps; nothing sesp writes lies farther)."""
+    if not len(conf.poses):
+        return
+    lx, ly = conf.box
+    x, y = conf.poses[:, 0], conf.poses[:, 1]
+    bad = (x < -lx) | (x >= 2 * lx) | (y < -ly) | (y >= 2 * ly)
+    if bad.any():
+        row = int(np.flatnonzero(bad)[0])
+        raise ParameterError(
+            f"path = {where!r}: pose {row} = {conf.poses[row].tolist()} lies outside the "
+            f"box {lx:g} x {ly:g} and its neighbouring images (a damaged file?)"
+        )
 
 
 class Configuration:
@@ -120,10 +135,7 @@ class Configuration:
 
     # -- files ------------------------------------------------------------------------
 
-    def write_parquet(self, path: str | Path) -> Path:
-        """Writes columns ``x, y, angle, species`` with the shapes, box and provenance as
-        JSON under the file metadata key ``sesp``; :meth:`read_parquet` restores it."""
-        path = Path(path)
+    def _table_and_meta(self) -> tuple[pl.DataFrame, dict]:
         meta = {
             "sesp_version": _sesp.__version__,
             "kind": "configuration",
@@ -131,29 +143,50 @@ class Configuration:
             "shapes": [s.to_dict() for s in self.shapes],
             "provenance": self.provenance,
         }
-        pl.DataFrame(
+        table = pl.DataFrame(
             {
                 "x": self.poses[:, 0],
                 "y": self.poses[:, 1],
                 "angle": self.poses[:, 2],
                 "species": self.species,
             }
-        ).write_parquet(path, metadata={"sesp": json.dumps(meta)})
+        )
+        return table, meta
+
+    def write_parquet(self, path: str | Path) -> Path:
+        """Writes columns ``x, y, angle, species`` with the shapes, box and provenance as
+        JSON under the file metadata key ``sesp`` and a SHA-256 of both (``sesp_sha256``);
+        :meth:`read_parquet` restores it and checks it."""
+        path = _convert.new_file("path", path)
+        table, meta = self._table_and_meta()
+        _parquet.write(table, path, meta)
         return path
 
+    def to_parquet_bytes(self) -> bytes:
+        """What :meth:`write_parquet` writes, as bytes."""
+        return _parquet.to_bytes(*self._table_and_meta())
+
     @classmethod
-    def read_parquet(cls, path: str | Path) -> Configuration:
-        """A configuration written by :meth:`write_parquet`."""
-        meta = pl.read_parquet_metadata(path)
-        if "sesp" not in meta:
-            raise ParameterError(f"path = {str(path)!r} has no sesp metadata")
-        m = json.loads(meta["sesp"])
+    def read_parquet(cls, path: str | Path | bytes) -> Configuration:
+        """A configuration written by :meth:`write_parquet` (a path, or its bytes). A file
+        that fails its checksum, holds something else or poses that are not finite or
+        lie beyond the box's neighbours is refused (:class:`ParameterError`)."""
+        where = "<bytes>" if isinstance(path, bytes | bytearray) else str(path)
+        m, t = _parquet.read(path)
         if m.get("kind") != "configuration":
-            raise ParameterError(f"path = {str(path)!r} does not hold a configuration")
-        t = pl.read_parquet(path)
-        poses = t.select("x", "y", "angle").to_numpy()
-        shapes = [Shape.from_dict(d) for d in m["shapes"]]
-        return cls(poses, shapes, tuple(m["box"]), t["species"].to_numpy(), m["provenance"])
+            raise ParameterError(f"path = {where!r} does not hold a configuration")
+        try:
+            poses = t.select("x", "y", "angle").to_numpy()
+            species = t["species"].to_numpy()
+            shapes = [Shape.from_dict(d) for d in m["shapes"]]
+            box, provenance = tuple(m["box"]), dict(m["provenance"])
+        except (pl.exceptions.PolarsError, KeyError, TypeError, ValueError) as e:
+            raise ParameterError(
+                f"path = {where!r} is not a readable configuration ({type(e).__name__}: {e})"
+            ) from None
+        conf = cls(poses, shapes, box, species, provenance)
+        _check_in_box(conf, where)
+        return conf
 
     def write_gsd(self, path: str | Path) -> Path:
         """Writes a one-frame GSD file (OVITO, freud, HOOMD-blue read it; see

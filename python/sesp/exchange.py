@@ -15,13 +15,14 @@ Needs the ``gsd`` package (``pip install gsd``).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-from .configuration import Configuration
+from .configuration import Configuration, _check_in_box
 from .errors import ParameterError
 from .shape import Shape
 
@@ -77,10 +78,32 @@ def _frame(conf: Configuration, step: int, hoomd, type_shapes: list[dict]):
     q = np.zeros((conf.n, 4), dtype=np.float32)
     q[:, 0], q[:, 3] = np.cos(half), np.sin(half)
     f.particles.orientation = q
-    f.log["sesp/poses"] = np.ascontiguousarray(conf.poses, dtype=np.float64)
-    f.log["sesp/shapes"] = _bytes([s.to_dict() for s in conf.shapes])
-    f.log["sesp/provenance"] = _bytes(conf.provenance)
+    log = {
+        "sesp/poses": np.ascontiguousarray(conf.poses, dtype="<f8"),
+        "sesp/box": np.array([lx, ly], dtype="<f8"),
+        "sesp/species": np.ascontiguousarray(conf.species, dtype="<i4"),
+        "sesp/shapes": _bytes([s.to_dict() for s in conf.shapes]),
+        "sesp/provenance": _bytes(conf.provenance),
+    }
+    log["sesp/sha256"] = np.frombuffer(_digest(log).encode(), dtype=np.uint8)
+    f.log.update(log)
     return f
+
+
+#: the frame log entries the checksum covers, in its order
+_LOGGED = ("sesp/poses", "sesp/box", "sesp/species", "sesp/shapes", "sesp/provenance")
+
+
+def _digest(log) -> str:
+    """SHA-256 of a frame's exact sesp data (float64 poses and box, species, shapes
+    and provenance JSON): GSD itself keeps no checksum, and a flipped bit must not read
+    back as another configuration."""
+    h = hashlib.sha256(b"sesp gsd frame 1\0")
+    for key in _LOGGED:
+        a = np.asarray(log[key])
+        h.update(key.encode() + b"\0" + str(a.dtype.str).encode() + b"\0")
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
 
 
 def write_gsd(path: str | Path, configurations, steps=None) -> Path:
@@ -105,15 +128,28 @@ def write_gsd(path: str | Path, configurations, steps=None) -> Path:
 
 def read_gsd(path: str | Path, frame: int | None = -1):
     """The configuration of GSD ``frame`` (default the last) of a file :func:`write_gsd`
-    wrote; ``frame=None`` returns every frame's, as a list."""
+    wrote; ``frame=None`` returns every frame's, as a list. Each frame's sesp data are
+    checked against the SHA-256 written with them; a damaged or foreign file is a
+    :class:`ParameterError` naming the path."""
     hoomd = _gsd()
-    with hoomd.open(path, mode="r") as traj:
-        if frame is None:
-            return [_configuration(f, path) for f in traj]
-        n = len(traj)
-        if not -n <= frame < n:
-            raise ParameterError(f"frame = {frame} is out of range: the file has {n} frames")
-        return _configuration(traj[frame], path)
+    if frame is not None and (isinstance(frame, bool) or not isinstance(frame, int)):
+        raise ParameterError(f"frame = {frame!r} must be an integer or None")
+    if not Path(path).is_file():
+        raise ParameterError(f"path = {str(path)!r} is not a file")
+    try:
+        with hoomd.open(path, mode="r") as traj:
+            if frame is None:
+                return [_configuration(f, path) for f in traj]
+            n = len(traj)
+            if not -n <= frame < n:
+                raise ParameterError(f"frame = {frame} is out of range: the file has {n} frames")
+            return _configuration(traj[frame], path)
+    except ParameterError:
+        raise
+    except Exception as e:  # gsd's own errors on a damaged file: OSError, RuntimeError, ...
+        raise ParameterError(
+            f"path = {str(path)!r} is not a readable sesp GSD file ({type(e).__name__}: {e})"
+        ) from None
 
 
 def _configuration(f, path) -> Configuration:
@@ -122,7 +158,27 @@ def _configuration(f, path) -> Configuration:
             f"path = {str(path)!r} was not written by sesp (no sesp/shapes log): its "
             "polygons do not say which curves they came from"
         )
-    shapes = [Shape.from_dict(d) for d in json.loads(bytes(f.log["sesp/shapes"]).decode())]
-    prov = json.loads(bytes(f.log["sesp/provenance"]).decode())
-    lx, ly = float(f.configuration.box[0]), float(f.configuration.box[1])
-    return Configuration(f.log["sesp/poses"], shapes, (lx, ly), f.particles.typeid, prov)
+    if "sesp/sha256" in f.log:
+        if any(k not in f.log for k in _LOGGED):
+            raise ParameterError(f"path = {str(path)!r}: a frame lacks part of its sesp log")
+        stored = bytes(np.asarray(f.log["sesp/sha256"], dtype=np.uint8)).decode("ascii", "replace")
+        if stored != _digest(f.log):
+            raise ParameterError(
+                f"path = {str(path)!r}: a frame's sesp data do not match their checksum "
+                "(the file is damaged)"
+            )
+        lx, ly = (float(v) for v in f.log["sesp/box"])
+        species = f.log["sesp/species"]
+    else:  # written before the checksum: the box as GSD keeps it (float32)
+        lx, ly = float(f.configuration.box[0]), float(f.configuration.box[1])
+        species = f.particles.typeid
+    try:
+        shapes = [Shape.from_dict(d) for d in json.loads(bytes(f.log["sesp/shapes"]).decode())]
+        prov = json.loads(bytes(f.log["sesp/provenance"]).decode())
+    except (UnicodeDecodeError, json.JSONDecodeError, TypeError) as e:
+        raise ParameterError(
+            f"path = {str(path)!r}: a frame's sesp log does not parse ({e})"
+        ) from None
+    conf = Configuration(f.log["sesp/poses"], shapes, (lx, ly), species, prov)
+    _check_in_box(conf, str(path))
+    return conf

@@ -29,9 +29,7 @@ run's, and nothing past it is simulated.
 
 from __future__ import annotations
 
-import json
 import math
-import pickle
 import time
 import warnings
 from pathlib import Path
@@ -39,8 +37,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from . import _convert, _sesp
-from ._files import atomic_write
+from . import _container, _convert, _parquet, _sesp
 from ._progress import progress_callback
 from .configuration import Configuration, shape_list
 from .dispersion import disperse
@@ -53,27 +50,25 @@ UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
 #: √18 ≈ 4.24 a spring at the Coulomb limit makes its contact's normal stiffness negative.
 MAX_FRICTION = 4.0
-_CHECKPOINT = "sesp packing checkpoint"
+_CHECKPOINT = "packing checkpoint"
 
 
 def _read_checkpoint(path, parameters: dict, shapes) -> dict | None:
     """The checkpoint at ``path`` if it is this run's (None if there is none yet): its
     start configuration, native state, rows so far and last φ. One of another run is an error
-    naming what differs, so a rerun never continues the wrong packing."""
+    naming what differs, so a rerun never continues the wrong packing. The file is data
+    (:mod:`sesp._container`: JSON, arrays and the engine's bytes, bound by SHA-256
+    hashes), never code; a damaged or spliced file is refused before anything is used."""
     path = Path(path)
     if not path.exists():
         return None
+    head, members = _container.read(path, _CHECKPOINT, "checkpoint")
     try:
-        with open(path, "rb") as f:
-            saved = pickle.load(f)
-        ok = isinstance(saved, dict) and saved.get("kind") == _CHECKPOINT
-    except Exception as e:  # any unreadable file gets the same message
+        theirs = head["parameters"] | {"shapes": head["shapes"]}
+    except (KeyError, TypeError) as e:
         raise ParameterError(
-            f"checkpoint = {str(path)!r} is not a readable checkpoint ({e})"
-        ) from e
-    if not ok:
-        raise ParameterError(f"checkpoint = {str(path)!r} is not a sesp packing checkpoint")
-    theirs = saved["parameters"] | {"shapes": saved["shapes"]}
+            f"checkpoint = {str(path)!r} is not a readable sesp packing checkpoint ({e!r})"
+        ) from None
     ours = parameters | {"shapes": [s.to_dict() for s in shapes]}
     differ = sorted(k for k in ours.keys() | theirs.keys() if ours.get(k) != theirs.get(k))
     if differ:
@@ -81,6 +76,22 @@ def _read_checkpoint(path, parameters: dict, shapes) -> dict | None:
             f"checkpoint = {str(path)!r} is of another run (it differs in {differ}); "
             "delete it or give another path"
         )
+    try:
+        n = sum(parameters["counts"])
+        poses = np.frombuffer(members["poses"], dtype="<f8").reshape(n, 3)
+        species = np.frombuffer(members["species"], dtype="<i4")
+        saved = {
+            "poses": poses,
+            "species": species,
+            "box": tuple(head["box"]),
+            "state": members["state"],
+            "rows": int(head["rows"]),
+            "phi": float(head["phi"]),
+        }
+    except (KeyError, TypeError, ValueError) as e:
+        raise ParameterError(
+            f"checkpoint = {str(path)!r} is not a readable sesp packing checkpoint ({e!r})"
+        ) from None
     return saved
 
 
@@ -167,6 +178,21 @@ class PackingRun:
         #: particles for the density reached); rcp is then NaN unless reached before
         self.box_limited = bool(raw["box_limited"])
 
+    @classmethod
+    def _restore(cls, table, frames, contacts, scalars) -> PackingRun:
+        """A run from its stored parts (a study's task file, :mod:`sesp.scene`)."""
+        run = cls.__new__(cls)
+        run.table = table
+        run.frames = dict(frames)
+        run.contacts = dict(contacts)
+        run.parameters = dict(scalars["parameters"])
+        run.rlp_method = str(scalars["rlp_method"])
+        run.rlp, run.onset, run.rcp = (float(scalars[k]) for k in ("rlp", "onset", "rcp"))
+        run.interrupted = bool(scalars["interrupted"])
+        run.box_limited = bool(scalars["box_limited"])
+        run.resumed_at = scalars["resumed_at"]
+        return run
+
     def rigidity(self, label: str | None = None, method: str = "pebble", tol: float = 1e-8):
         """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`, with its
         ``method`` and ``tol``); by default ``"rlp"``, or ``"onset"`` where no rigid
@@ -200,8 +226,8 @@ class PackingRun:
 
     def write_parquet(self, path: str | Path) -> Path:
         """Writes the table with the parameters, rlp, rcp and the frames (as JSON) in
-        the file metadata under ``sesp``."""
-        path = Path(path)
+        the file metadata under ``sesp``, and a SHA-256 of both (``sesp_sha256``)."""
+        path = _convert.new_file("path", path)
         meta = {
             "sesp_version": _sesp.__version__,
             "kind": "packing",
@@ -216,7 +242,7 @@ class PackingRun:
             },
             "shapes": [s.to_dict() for s in self.frames["start"].shapes],
         }
-        self.table.write_parquet(path, metadata={"sesp": json.dumps(meta)})
+        _parquet.write(self.table, path, meta)
         return path
 
     def summary(self) -> str:
@@ -527,17 +553,22 @@ def pack(
     write = None
     if checkpoint is not None:
         head = {
-            "kind": _CHECKPOINT,
             "parameters": parameters,
             "shapes": [sh.to_dict() for sh in shapes],
-            "poses": start.poses,
-            "box": start.box,
-            "species": start.species,
+            "box": list(start.box),
+        }
+        start_members = {
+            "poses": np.ascontiguousarray(start.poses, dtype="<f8").tobytes(),
+            "species": np.ascontiguousarray(start.species, dtype="<i4").tobytes(),
         }
 
         def write(state: bytes, rows: int, phi: float) -> None:
-            body = head | {"state": state, "rows": rows, "phi": phi}
-            atomic_write(checkpoint, pickle.dumps(body, protocol=5))
+            _container.write(
+                checkpoint,
+                _CHECKPOINT,
+                head | {"rows": rows, "phi": phi},
+                start_members | {"state": bytes(state)},
+            )
 
     t0 = time.perf_counter()
     with progress_callback(progress, 0, int(c.sum()) >= 200, "pack", "increments", "φ") as cb:

@@ -15,7 +15,6 @@ gives the same result for any thread count.
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
 import time
@@ -24,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from . import _sesp
+from . import _convert, _parquet, _sesp
 from ._convert import count, seed_value
 from ._progress import progress_callback
 from .errors import ParameterError
@@ -186,47 +185,57 @@ class PairResult:
             "chunk_stats": list(self._chunk_stats),
         }
 
+    def _table(self) -> pl.DataFrame:
+        if self.table is not None:
+            return self.table
+        return pl.DataFrame(
+            schema={"x": pl.Float64, "y": pl.Float64, "dtheta": pl.Float64, "overlap": pl.Boolean}
+        )
+
     def write_parquet(self, path: str | Path) -> Path:
         """Writes the kept samples (an empty table for ``keep="none"``) with the run's
-        parameters, counts and histograms as JSON under the file metadata key ``sesp``;
-        :meth:`read_parquet` restores the whole result."""
-        path = Path(path)
-        table = self.table
-        if table is None:
-            table = pl.DataFrame(
-                schema={
-                    "x": pl.Float64,
-                    "y": pl.Float64,
-                    "dtheta": pl.Float64,
-                    "overlap": pl.Boolean,
-                }
-            )
-        table.write_parquet(path, metadata={"sesp": json.dumps(self._metadata())})
+        parameters, counts and histograms as JSON under the file metadata key ``sesp``
+        and a SHA-256 of both (``sesp_sha256``); :meth:`read_parquet` restores the whole
+        result and checks it."""
+        path = _convert.new_file("path", path)
+        _parquet.write(self._table(), path, self._metadata())
         return path
 
+    def to_parquet_bytes(self) -> bytes:
+        """What :meth:`write_parquet` writes, as bytes."""
+        return _parquet.to_bytes(self._table(), self._metadata())
+
     @classmethod
-    def read_parquet(cls, path: str | Path) -> PairResult:
-        """A result written by :meth:`write_parquet`."""
-        meta = pl.read_parquet_metadata(path)
-        if "sesp" not in meta:
-            raise ParameterError(f"path = {str(path)!r} has no sesp metadata")
-        m = json.loads(meta["sesp"])
+    def read_parquet(cls, path: str | Path | bytes) -> PairResult:
+        """A result written by :meth:`write_parquet` (a path, or its bytes); one that
+        fails its checksum or holds something else is refused (:class:`ParameterError`)."""
+        where = "<bytes>" if isinstance(path, bytes | bytearray) else str(path)
+        m, t = _parquet.read(path)
         if m.get("method") != "pairwise":
-            raise ParameterError(f"path = {str(path)!r} holds {m.get('method')!r}, not pairwise")
-        t = pl.read_parquet(path)
-        shape = Shape.from_dict(m["shape"])
-        other = Shape.from_dict(m["other"])
-        raw = dict(m)
-        raw.update({c: t[c].to_numpy() for c in ("x", "y", "dtheta", "overlap")})
-        return cls(
-            raw,
-            shape,
-            shape if other == shape else other,
-            m["seed"],
-            m["keep"],
-            m["sampler"],
-            m["seconds"],
-        )
+            raise ParameterError(f"path = {where!r} holds {m.get('method')!r}, not pairwise")
+        try:
+            shape = Shape.from_dict(m["shape"])
+            other = Shape.from_dict(m["other"])
+            raw = dict(m)
+            if "chunk_stats" not in raw:  # written before the chunks were summed
+                c = np.asarray(raw.get("chunk_overlaps", []), dtype=np.uint64)
+                raw["chunk_stats"] = (len(c), int(c.sum()), int((c.astype(object) ** 2).sum()))
+            raw.update({c: t[c].to_numpy() for c in ("x", "y", "dtheta", "overlap")})
+            return cls(
+                raw,
+                shape,
+                shape if other == shape else other,
+                m["seed"],
+                m["keep"],
+                m["sampler"],
+                m["seconds"],
+            )
+        except (pl.exceptions.PolarsError, KeyError, TypeError, ValueError) as e:
+            if isinstance(e, ParameterError):
+                raise
+            raise ParameterError(
+                f"path = {where!r} is not a readable pairwise result ({type(e).__name__}: {e})"
+            ) from None
 
     # -- display ----------------------------------------------------------------------
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import polars as pl
 
-from . import _sesp
+from . import _parquet, _sesp
 from .errors import ParameterError
 from .packing import MAX_FRICTION, RELAXERS
 from .shape import Shape
@@ -471,13 +471,77 @@ class SceneResult:
         self.tables = {n: pl.concat(p, how="diagonal_relaxed") for n, p in self._parts.items()}
 
     def __getstate__(self) -> dict:
-        # the tables are the parts concatenated: a pickle (a study's task file) holds
-        # the parts once and rebuilds the tables when loaded
+        # the tables are the parts concatenated: a pickle holds the parts once and
+        # rebuilds the tables when loaded
         return {k: v for k, v in self.__dict__.items() if k != "tables"}
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._build_tables()
+
+    # -- files ------------------------------------------------------------------------
+
+    def to_bytes(self) -> bytes:
+        """The result as a container (:mod:`sesp._container`: JSON, Parquet tables and
+        configurations, each hashed), what a study's task file holds:
+        :meth:`from_bytes` restores it, values, tables, frames and runs, bit for bit."""
+        from . import _container
+
+        members: dict[str, bytes] = {}
+        parts = {}
+        for name, tables in self._parts.items():
+            parts[name] = []
+            for i, t in enumerate(tables):
+                key = f"part/{name}/{i}"
+                members[key] = _parquet.to_bytes(t, {"kind": "scene table part"})
+                parts[name].append(key)
+        frames = []
+        for r, fr in enumerate(self.frames):
+            frames.append({})
+            for label, conf in fr.items():
+                key = f"frame/{r}/{label}"
+                members[key] = conf.to_parquet_bytes()
+                frames[r][label] = key
+        runs = [_run_to_members(run, f"run/{r}", members) for r, run in enumerate(self.runs)]
+        header = {
+            "scene": self.scene.to_dict(),
+            "values": self.values,
+            "stages": [list(x) for x in self.stages],
+            "parts": parts,
+            "frames": frames,
+            "runs": runs,
+        }
+        return _container.dumps(TASK_KIND, _jsonable(header), members)
+
+    @classmethod
+    def from_bytes(cls, data: bytes, where: str = "<bytes>") -> SceneResult:
+        """The result :meth:`to_bytes` wrote; a damaged or foreign file is a
+        :class:`ParameterError` naming ``where``."""
+        from . import _container
+        from .configuration import Configuration
+
+        head, members = _container.loads(data, TASK_KIND, "task", where)
+        try:
+            res = cls(Scene.from_dict(head["scene"]))
+            res.values = [dict(v) for v in head["values"]]
+            res.stages = [(str(a), int(b), float(c)) for a, b, c in head["stages"]]
+            res._parts = {
+                name: [_parquet.read(members[k], "task")[1] for k in keys]
+                for name, keys in head["parts"].items()
+            }
+            res.frames = [
+                {label: Configuration.read_parquet(members[k]) for label, k in fr.items()}
+                for fr in head["frames"]
+            ]
+            res.runs = [_run_from_members(spec, members) for spec in head["runs"]]
+        except (KeyError, TypeError, ValueError) as e:
+            if isinstance(e, ParameterError):
+                raise ParameterError(f"task = {where!r}: {e}") from None
+            raise ParameterError(
+                f"task = {where!r} is not a readable sesp task result ({type(e).__name__}: {e})"
+            ) from None
+        res._build_tables()
+        return res
 
     @property
     def computed(self) -> list[str]:
@@ -544,6 +608,80 @@ class SceneResult:
 
     def __repr__(self) -> str:
         return f"<SceneResult {self.summary()}>"
+
+
+#: the container kind of a study's task file (:meth:`SceneResult.to_bytes`)
+TASK_KIND = "task result"
+
+
+def _jsonable(obj):
+    """``obj`` with numpy scalars as Python numbers (JSON has no numpy types)."""
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if hasattr(obj, "item") and not isinstance(obj, str | bytes):
+        return obj.item()
+    return obj
+
+
+def _run_to_members(run, key: str, members: dict) -> dict:
+    """One replica's run (PairResult, Configuration or PackingRun) as container members;
+    returns its header entry."""
+    from .configuration import Configuration
+    from .packing import PackingRun
+    from .pairwise import PairResult
+
+    if isinstance(run, PairResult):
+        members[key] = run.to_parquet_bytes()
+        return {"type": "pairwise", "member": key}
+    if isinstance(run, Configuration):
+        members[key] = run.to_parquet_bytes()
+        return {"type": "configuration", "member": key}
+    if isinstance(run, PackingRun):
+        members[f"{key}/table"] = _parquet.to_bytes(run.table, {"kind": "packing table"})
+        frames, contacts = {}, {}
+        for label, conf in run.frames.items():
+            frames[label] = f"{key}/frame/{label}"
+            members[frames[label]] = conf.to_parquet_bytes()
+        for label, t in run.contacts.items():
+            contacts[label] = f"{key}/contacts/{label}"
+            members[contacts[label]] = _parquet.to_bytes(t, {"kind": "packing contacts"})
+        return {
+            "type": "packing",
+            "table": f"{key}/table",
+            "frames": frames,
+            "contacts": contacts,
+            "parameters": run.parameters,
+            "rlp": run.rlp,
+            "onset": run.onset,
+            "rcp": run.rcp,
+            "rlp_method": run.rlp_method,
+            "interrupted": run.interrupted,
+            "box_limited": run.box_limited,
+            "resumed_at": run.resumed_at,
+        }
+    raise ParameterError(f"a scene run of type {type(run).__name__} cannot be stored")
+
+
+def _run_from_members(spec: dict, members: dict):
+    from .configuration import Configuration
+    from .packing import PackingRun
+    from .pairwise import PairResult
+
+    kind = spec["type"]
+    if kind == "pairwise":
+        return PairResult.read_parquet(members[spec["member"]])
+    if kind == "configuration":
+        return Configuration.read_parquet(members[spec["member"]])
+    if kind == "packing":
+        return PackingRun._restore(
+            table=_parquet.read(members[spec["table"]], "task")[1],
+            frames={k: Configuration.read_parquet(members[m]) for k, m in spec["frames"].items()},
+            contacts={k: _parquet.read(members[m], "task")[1] for k, m in spec["contacts"].items()},
+            scalars=spec,
+        )
+    raise ParameterError(f"a stored run of type {kind!r} is unknown")
 
 
 def _fmt(k, v) -> str:
