@@ -78,7 +78,7 @@ def test_scene_round_trips_through_toml(tmp_path):
         ({"protocol": "pairwise", "observables": ["soda"], "counts": [2]}, "leave counts unset"),
         (
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "stiffness": -1.0},
-            "stiffness = -1.0 must be finite and > 0",
+            "stiffness = -1.0 must be a number in 1e-12 <= stiffness <= 1e+12",
         ),
         (
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "relaxer": "sgd"},
@@ -88,6 +88,48 @@ def test_scene_round_trips_through_toml(tmp_path):
             {"protocol": "packing", "counts": [64], "observables": ["rcp"], "replicas": 0},
             "replicas = 0",
         ),
+        # accepted as true, or as an integer, before (issue #31)
+        ({"protocol": "pairwise", "observables": ["soda"], "rotation": "no"}, "rotation = 'no'"),
+        ({"protocol": "pairwise", "observables": ["soda"], "seed": True}, "seed = True"),
+        ({"protocol": "pairwise", "observables": ["soda"], "replicas": True}, "replicas = True"),
+        (
+            {"protocol": "packing", "counts": [True], "observables": ["rcp"]},
+            "counts = [True] must be",
+        ),
+        (
+            {"protocol": "packing", "counts": [2**64], "observables": ["rcp"]},
+            "counts = [18446744073709551616] must be",
+        ),
+        # a ZeroDivisionError before
+        (
+            {
+                "protocol": "packing",
+                "counts": [64],
+                "observables": ["rcp"],
+                "accuracy": {"phi_start": 0},
+            },
+            "accuracy.phi_start = 0.0 is out of range: 0 < accuracy.phi_start < 1",
+        ),
+        (
+            {"protocol": "pairwise", "observables": ["soda"], "accuracy": {"samples": "1e6"}},
+            "accuracy.samples = '1e6' must be a number",
+        ),
+        (
+            {"protocol": "pairwise", "observables": ["soda"], "accuracy": {"sampler": 3}},
+            "accuracy.sampler = 3",
+        ),
+        (
+            {
+                "protocol": "dispersion",
+                "box": 10.0,
+                "observables": ["gofr"],
+                "target_fraction": "0.3",
+            },
+            "target_fraction = '0.3' must be a number",
+        ),
+        ({"protocol": "dispersion", "box": "88", "observables": ["gofr"]}, "box = '88' must be"),
+        ({"protocol": "pairwise", "observables": [5]}, "observables: 5 is not an observable"),
+        ({"protocol": "pairwise", "observables": ["soda"], "preset": ["fast"]}, "preset = ["),
     ],
 )
 def test_every_inconsistency_is_explained(kwargs, needle):
@@ -191,3 +233,54 @@ def test_effects_are_what_the_engine_integrates():
         "rotation",
     ]
     assert Scene("pairwise", [SEMI], observables=["excluded_area"]).effects() == []
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        # TypeErrors and ZeroDivisionErrors before (issue #31)
+        ('protocol = "pairwise"\nobservables = 5\n', "observables = 5 must be a list"),
+        ('protocol = "pairwise"\nobservables = ["soda"]\nshapes = [5]\n', "shape = 5 must be"),
+        ('protocol = "pairwise"\nshapes = 5\n', "shapes = 5 must be a list"),
+        ('protocol = "pairwise"\naccuracy = 3\n', "accuracy = 3 must be a table"),
+        ('protocol = "packing"\ncounts = 7.5\n', "counts = 7.5 must be a list"),
+        # an unknown key inside a shape was ignored
+        (
+            'protocol = "pairwise"\nobservables = ["soda"]\n'
+            '[[shapes]]\nkind = "disk"\nthickness = 1.0\nradius = 5\n',
+            r"shape keys \['radius'\] are unknown for kind = 'disk'",
+        ),
+        (
+            'protocol = "pairwise"\nobservables = ["soda"]\n[[shapes]]\nkind = "sesp"\npsi = 1\n',
+            r"lacks \['n'\]",
+        ),
+    ],
+)
+def test_toml_of_the_wrong_types_is_a_parameter_error(text, needle):
+    with pytest.raises(sesp.ParameterError, match=needle):
+        Scene.from_toml(text).validate()
+
+
+def test_a_missing_scene_file_says_so(tmp_path):
+    # "does not parse" before (issue #31)
+    with pytest.raises(sesp.ParameterError, match="scene = 'nope.toml': no such TOML file"):
+        sesp.run("nope.toml")
+    with pytest.raises(sesp.ParameterError, match="no such TOML file"):
+        Scene.from_toml(tmp_path / "missing.toml")
+    with pytest.raises(sesp.ParameterError, match="must be a TOML file path"):
+        Scene.from_toml(5)
+
+
+def test_absurd_samples_in_a_toml_scene_are_refused_or_stream():
+    # accuracy.samples = 1e15 aborted the interpreter: with a table (soda) it is refused
+    # with the estimate, without one it streams in constant memory (stopped at once here)
+    base = 'protocol = "pairwise"\nobservables = ["{}"]\n[accuracy]\nsamples = 1e15\n'
+    base += '[[shapes]]\nkind = "disk"\nthickness = 1.0\n'
+    with pytest.raises(sesp.ParameterError, match=r"samples = 1000000000000000 is out of range"):
+        sesp.run(base.format("soda"))
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sesp.run(base.format("excluded_area"), progress=stop)

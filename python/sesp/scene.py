@@ -27,7 +27,7 @@ import polars as pl
 
 from . import _parquet, _sesp
 from .errors import ParameterError
-from .packing import MAX_FRICTION, RELAXERS
+from .packing import MAX_FRICTION, RELAXERS, STIFFNESS
 from .shape import Shape
 
 if sys.version_info >= (3, 11):
@@ -173,14 +173,35 @@ class Scene:
     name: str = "scene"
 
     def __post_init__(self):
-        if isinstance(self.shapes, Shape):
+        # the containers are normalised here, with a ParameterError for the wrong type
+        # (a TOML scene can hold anything); values are checked by problems()
+        if isinstance(self.shapes, Shape | dict):
             self.shapes = [self.shapes]
+        if not isinstance(self.shapes, list | tuple):
+            raise ParameterError(
+                f"shapes = {self.shapes!r} must be a list of shapes (TOML: [[shapes]] tables)"
+            )
         self.shapes = [s if isinstance(s, Shape) else Shape.from_dict(s) for s in self.shapes]
-        if isinstance(self.counts, int):
+        if isinstance(self.counts, int) and not isinstance(self.counts, bool):
             self.counts = [self.counts]
+        if self.counts is not None:
+            if not isinstance(self.counts, list | tuple):
+                raise ParameterError(
+                    f"counts = {self.counts!r} must be a list of non-negative integers, one "
+                    "per shape"
+                )
+            self.counts = list(self.counts)
         if isinstance(self.observables, str):
             self.observables = [self.observables]
+        if not isinstance(self.observables, list | tuple):
+            raise ParameterError(
+                f"observables = {self.observables!r} must be a list of observable names"
+            )
         self.observables = list(self.observables)
+        if not isinstance(self.accuracy, dict):
+            raise ParameterError(
+                f"accuracy = {self.accuracy!r} must be a table of knobs, some of {ACCURACY_KNOBS}"
+            )
         self.accuracy = dict(self.accuracy)
 
     # -- validation -------------------------------------------------------------
@@ -188,14 +209,19 @@ class Scene:
     def problems(self) -> list[str]:
         """Every inconsistency of the scene, each a sentence naming the field."""
         out: list[str] = []
-        if self.protocol not in PROTOCOLS:
+        if not isinstance(self.protocol, str) or self.protocol not in PROTOCOLS:
             return [f"protocol = {self.protocol!r} must be one of {PROTOCOLS}"]
+        if not isinstance(self.name, str):
+            out.append(f"name = {self.name!r} must be a string")
         if not self.shapes:
             out.append("shapes is empty: a scene needs at least one shape")
         allowed = OBSERVABLES[self.protocol]
         if not self.observables:
             out.append(f"observables is empty: ask for some of {allowed}")
         for o in self.observables:
+            if not isinstance(o, str):
+                out.append(f"observables: {o!r} is not an observable name (a string)")
+                continue
             if o in allowed:
                 continue
             if any(o in v for v in OBSERVABLES.values()):
@@ -206,11 +232,19 @@ class Scene:
             else:
                 known = sorted({x for v in OBSERVABLES.values() for x in v})
                 out.append(f"observables: {o!r} is not an observable; known: {known}")
-        if self.preset not in PRESETS:
+        if not isinstance(self.preset, str) or self.preset not in PRESETS:
             out.append(f"preset = {self.preset!r} must be one of {tuple(PRESETS)}")
+        knobs_ok = True
         for k in self.accuracy:
             if k not in ACCURACY_KNOBS:
                 out.append(f"accuracy.{k} is not an accuracy knob; known: {ACCURACY_KNOBS}")
+                continue
+            why = _knob_problem(k, self.accuracy[k])
+            if why:
+                out.append(why)
+                knobs_ok = False
+        if not isinstance(self.rotation, bool):
+            out.append(f"rotation = {self.rotation!r} must be true or false")
         if not (
             isinstance(self.friction, int | float)
             and not isinstance(self.friction, bool)
@@ -220,37 +254,48 @@ class Scene:
                 f"friction = {self.friction!r} must be a number in "
                 f"0 <= friction <= {MAX_FRICTION:g}"
             )
-        elif self.friction > 0 and not self.rotation:
+        elif self.friction > 0 and self.rotation is False:
             out.append(
                 f"rotation = false with friction = {self.friction!r}: tangential forces "
                 "exert torque, so even disks turn (and their rigidity is the (3, 3) game "
                 "with two bars per holding contact, not the (2, 3) game of points)"
             )
-        if self.protocol != "packing" and self.friction > 0:
+        if (
+            self.protocol != "packing"
+            and _is_number(self.friction)
+            and not math.isnan(self.friction)
+            and self.friction > 0
+        ):
             out.append(f"friction = {self.friction!r} has no effect in a {self.protocol} scene")
-        if not self.rotation and any(s.params["kind"] != "disk" for s in self.shapes):
+        if self.rotation is False and any(s.params["kind"] != "disk" for s in self.shapes):
             out.append(
                 "rotation = false: only disks may skip rotation (their contacts exert no "
                 "torque); a packing of non-round particles with frozen orientations is "
                 "not this model"
             )
-        if not (
-            isinstance(self.stiffness, int | float)
-            and math.isfinite(self.stiffness)
-            and self.stiffness > 0
-        ):
-            out.append(f"stiffness = {self.stiffness!r} must be finite and > 0")
-        if self.relaxer not in RELAXERS:
+        if not (_is_number(self.stiffness) and STIFFNESS[0] <= self.stiffness <= STIFFNESS[1]):
+            out.append(
+                f"stiffness = {self.stiffness!r} must be a number in {STIFFNESS[0]:g} <= "
+                f"stiffness <= {STIFFNESS[1]:g}"
+            )
+        if not isinstance(self.relaxer, str) or self.relaxer not in RELAXERS:
             out.append(f"relaxer = {self.relaxer!r} must be one of {RELAXERS}")
         elif self.relaxer == "lbfgs" and self.friction:
             out.append(
                 f"relaxer = 'lbfgs' with friction = {self.friction!r}: L-BFGS needs "
                 "forces that derive from an energy (frictionless); use 'fire'"
             )
-        if not (isinstance(self.replicas, int) and self.replicas >= 1):
+        if not (_is_int(self.replicas) and 1 <= self.replicas < 2**31):
             out.append(f"replicas = {self.replicas!r} must be an integer >= 1")
-        if not (isinstance(self.seed, int) and 0 <= self.seed < 2**63):
+        if not (_is_int(self.seed) and 0 <= self.seed < 2**63):
             out.append(f"seed = {self.seed!r} must be an integer in [0, 2**63)")
+        elif _is_int(self.replicas) and self.seed + self.replicas > 2**63:
+            out.append(
+                f"seed = {self.seed!r} with replicas = {self.replicas!r}: replica k runs "
+                "with seed + k, which must stay below 2**63"
+            )
+        if not self.shapes:
+            return out  # the checks below need a shape
         if self.protocol == "pairwise":
             if len(self.shapes) > 2:
                 out.append(
@@ -261,13 +306,15 @@ class Scene:
             return out
         if self.counts is not None:
             if len(self.counts) != len(self.shapes) or any(
-                not isinstance(c, int) or c < 0 for c in self.counts
+                not _is_int(c) or not 0 <= c < 2**63 for c in self.counts
             ):
                 out.append(
                     f"counts = {self.counts!r} must be {len(self.shapes)} "
                     "non-negative integers, one per shape"
                 )
                 return out
+        if not knobs_ok:
+            return out  # the checks below use the knobs
         if self.protocol == "packing":
             if self.counts is None or sum(self.counts) < 2:
                 out.append("counts: a packing needs counts with at least 2 particles")
@@ -277,6 +324,7 @@ class Scene:
                     "box / target_fraction: a packing's box follows from counts and "
                     "accuracy.phi_start; leave them unset"
                 )
+                return out
             area = sum(c * s.area for c, s in zip(self.counts, self.shapes, strict=True))
             reach = max(s.bounding_radius for s in self.shapes)
             phi = self.knob("phi_start")
@@ -291,7 +339,7 @@ class Scene:
         if self.protocol == "dispersion":
             reach = 2 * max(s.bounding_radius for s in self.shapes)
             if self.box is not None:
-                if not (isinstance(self.box, int | float) and self.box >= 2 * reach):
+                if not (_is_number(self.box) and 2 * reach <= self.box < math.inf):
                     out.append(
                         f"box = {self.box!r} must be >= {2 * reach:.4g} (twice the sum "
                         "of the two largest bounding radii)"
@@ -306,8 +354,10 @@ class Scene:
                         )
             elif self.counts is None:
                 out.append("box: a dispersion needs a box side, or counts to size it")
-            if self.target_fraction is not None and not 0 < self.target_fraction < 1:
-                out.append(f"target_fraction = {self.target_fraction!r} must be in (0, 1)")
+            if self.target_fraction is not None and not (
+                _is_number(self.target_fraction) and 0 < self.target_fraction < 1
+            ):
+                out.append(f"target_fraction = {self.target_fraction!r} must be a number in (0, 1)")
         return out
 
     def validate(self) -> Scene:
@@ -365,13 +415,23 @@ class Scene:
 
     @classmethod
     def from_toml(cls, source: str | Path) -> Scene:
-        """A scene from a TOML file path or TOML text."""
-        if isinstance(source, Path) or (
-            isinstance(source, str) and "\n" not in source and Path(source).exists()
-        ):
-            text = Path(source).read_text()
+        """A scene from a TOML file path or TOML text (a one-line string without ``=``,
+        or ending in ``.toml``, is a path)."""
+        if not isinstance(source, str | Path):
+            raise ParameterError(f"scene = {source!r} must be a TOML file path or TOML text")
+        looks_like_path = isinstance(source, Path) or (
+            "\n" not in source and ("=" not in source or source.strip().endswith(".toml"))
+        )
+        if looks_like_path:
+            path = Path(source)
+            if not path.is_file():
+                raise ParameterError(f"scene = {str(source)!r}: no such TOML file")
+            try:
+                text = path.read_text()
+            except (OSError, UnicodeDecodeError) as e:
+                raise ParameterError(f"scene = {str(source)!r} cannot be read ({e})") from None
         else:
-            text = str(source)
+            text = source
         try:
             d = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
@@ -428,6 +488,62 @@ class Scene:
     def wants_pebble_game(self) -> bool:
         """The pebble game runs only where RLP is located or rigidity is asked for."""
         return self.protocol == "packing" and bool({"rlp", "rigidity"} & set(self.observables))
+
+
+def _is_int(v: object) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v: object) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+#: each accuracy knob's type and range, as a converter of sesp._convert
+_KNOB_KINDS = {
+    "samples": "count",
+    "max_failures": "count",
+    "max_steps": "count",
+    "stall_window": "count0",
+    "gofr_bins": "count?",
+    "phi_start": "fraction",
+    "phi_step": "fraction",
+    "precision": "fraction",
+    "phi_max": "fraction",
+    "tolerance": "positive",
+    "rcp_overlap": "positive",
+    "onset_pressure": "positive",
+    "search_tolerance": "positive",
+    "dt_factor": "positive",
+    "gofr_r_max": "positive?",
+    "sampler": "sampler",
+}
+
+
+def _knob_problem(name: str, value: object) -> str | None:
+    """Why accuracy knob ``name`` cannot be ``value`` (None: it can)."""
+    from . import _convert
+
+    kind = _KNOB_KINDS[name]
+    if kind.endswith("?"):
+        if value is None:
+            return None
+        kind = kind[:-1]
+    label = f"accuracy.{name}"
+    try:
+        if kind == "sampler":
+            if value not in ("random", "stratified"):
+                return f"{label} = {value!r} must be 'random' or 'stratified'"
+        elif kind.startswith("count"):
+            if isinstance(value, str):  # TOML has integers (and 1e6 as a float)
+                return f"{label} = {value!r} must be a number, not a string"
+            _convert.count(label, value, minimum=0 if kind == "count0" else 1)
+        elif kind == "fraction":
+            _convert.fraction(label, value)
+        else:
+            _convert.positive(label, value)
+    except ParameterError as e:
+        return str(e)
+    return None
 
 
 _KNOB_DEFAULTS = {
