@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -16,7 +15,7 @@ import polars as pl
 import pytest
 
 import sesp
-from sesp.study import task_key
+from sesp.study import read_task, task_key
 
 TINY = {
     "n": (2.0,),
@@ -51,7 +50,7 @@ def test_every_replica_is_a_task_kept_on_disk(reference):
     # pairwise and dispersion run once, the packing once per replica
     assert r["meta"]["tasks"] == 2 + TINY["replicas"] and r["meta"]["tasks_reused"] == 0
     assert r["meta"]["executor"] == "in-process" and not r["meta"]["interrupted"]
-    files = sorted((out / "tasks").glob("*.pkl"))
+    files = sorted((out / "tasks").glob("*.task"))
     assert len(files) == r["meta"]["tasks"]
     assert not list((out / "tasks").glob("*.tmp-*"))
 
@@ -91,16 +90,15 @@ def test_a_killed_study_resumes_to_the_same_tables(reference, tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path), json.dumps(TINY)])
     tasks = tmp_path / "tasks"
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and len(list(tasks.glob("*.pkl"))) < 2:
+    while time.monotonic() < deadline and len(list(tasks.glob("*.task"))) < 2:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    finished = list(tasks.glob("*.pkl"))
+    finished = list(tasks.glob("*.task"))
     assert 2 <= len(finished) < 2 + TINY["replicas"], "the kill came too late to test"
     assert not list(tmp_path.glob("*.parquet"))  # tables are written only at the end
     for f in finished:  # whatever is there is whole
-        with open(f, "rb") as fh:
-            pickle.load(fh)
+        read_task(f)
     r = sesp.study(tmp_path, grid=TINY, progress=False)
     assert r["meta"]["tasks_reused"] == len(finished)
     same_tables(reference[1]["tables"], r["tables"])
@@ -113,6 +111,63 @@ def test_bad_executor_arguments():
         sesp.study("x", grid=TINY, workers=0)
     with pytest.raises(sesp.ParameterError, match="not both"):
         sesp.study("x", grid=TINY, workers=2, scheduler="tcp://localhost:1")
+
+
+@pytest.mark.parametrize(
+    ("grid", "needle"),
+    [
+        # ignored before (issue #31)
+        ({"replica": 2}, r"grid keys \['replica'\] are unknown"),
+        # failed after running 6 tasks
+        ({"replicas": 0}, r"grid\['replicas'\] = 0 must be a positive integer"),
+        ({"replicas": True}, "replicas"),
+        ({"n": 2.0}, r"grid\['n'\] = 2.0 must be a list"),
+        ({"psi": []}, "is empty"),
+        ({"preset": "slow"}, "preset"),
+        ({"phi_cap": 1.5}, "phi_cap"),
+    ],
+)
+def test_a_bad_grid_is_refused_before_any_task(grid, needle, tmp_path):
+    with pytest.raises(sesp.ParameterError, match=needle):
+        sesp.study(tmp_path / "out", grid=TINY | grid, progress=False)
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_output_that_is_a_file_is_refused(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(sesp.ParameterError, match="is a file, not a folder"):
+        sesp.study(f, grid=TINY, progress=False)
+
+
+def test_a_task_file_is_data_checked_on_read(reference, tmp_path):
+    # task files were pickles (issue #31): now containers whose every bit is checked
+    from damage import flip_bits
+
+    out, _ = reference
+    task = sorted((out / "tasks").glob("*.task"))[0]
+    data = task.read_bytes()
+    plain = read_task(task)
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.task",
+        read_task,
+        lambda r: r.values == plain.values and r.tables.keys() == plain.tables.keys(),
+        flips=60,
+    )
+    assert counts["refused"] >= 50, counts
+    assert not list(out.glob("*.pkl"))
+
+
+def test_the_index_of_a_resumed_study_counts_every_task(reference, tmp_path):
+    # the index reported only the resumed part's time (issue #31)
+    out, r = reference
+    again = sesp.study(out, grid=TINY, progress=False)
+    assert again["meta"]["tasks_run"] == 0
+    assert again["meta"]["task_seconds"] == pytest.approx(r["meta"]["task_seconds"])
+    text = (out / "index.md").read_text()
+    assert f"{again['meta']['task_seconds']:.0f} s of task time in all" in text
+    assert f"{again['meta']['tasks']} of {again['meta']['tasks']} tasks reused" in text
 
 
 @pytest.mark.slow
@@ -138,7 +193,7 @@ def test_a_killed_dask_worker_loses_nothing(reference, tmp_path):
         t.start()
         tasks = tmp_path / "tasks"
         deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and not list(tasks.glob("*.pkl")):
+        while time.monotonic() < deadline and not list(tasks.glob("*.task")):
             time.sleep(0.05)
         victim = next(iter(cluster.workers.values()))
         os.kill(victim.process.pid, signal.SIGKILL)
@@ -156,7 +211,7 @@ def test_a_packing_task_resumes_from_its_checkpoint(tmp_path):
 
     ((_, (_, _, packing)),) = scenes(TINY, seed=0)
     plain = run_replica(packing, 0)
-    path = tmp_path / "task.pkl"
+    path = tmp_path / "x.task"
     ck = path.with_suffix(".checkpoint")
     calls = []
 
@@ -170,8 +225,38 @@ def test_a_packing_task_resumes_from_its_checkpoint(tmp_path):
     assert ck.exists() and not path.exists()
     run_task(packing, 0, str(path))
     assert path.exists() and not ck.exists()  # the checkpoint goes with the result
-    with open(path, "rb") as f:
-        resumed = pickle.load(f)
+    resumed = read_task(path)
     assert resumed.runs[0].resumed_at == 4
     resumed._build_tables()
     same_tables(plain.tables, resumed.tables)
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_sesp_study_exits_130_and_says_how_to_resume(tmp_path):
+    # it exited 0 and printed "18 tasks run" after 2 had finished (issue #31)
+    grid = json.dumps(TINY)
+    code = (
+        "import json, sys\n"
+        "import sesp.study as st\n"
+        "from sesp.cli import main\n"
+        f"st.QUICK = json.loads({grid!r})\n"
+        "print('start', flush=True)\n"
+        "sys.exit(main(['study', '--quick', '--quiet', '--out', sys.argv[1]]))\n"
+    )
+    p = subprocess.Popen(
+        [sys.executable, "-c", code, str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert p.stdout.readline().strip() == "start"
+    tasks = tmp_path / "tasks"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(tasks.glob("*.task")):
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, (out, err)
+    assert "tasks finished" in err and "Rerun the same command to resume" in err, err
+    assert "tasks run" not in out
+    assert "interrupted: partial" in (tmp_path / "index.md").read_text()

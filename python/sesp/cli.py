@@ -33,12 +33,15 @@ def _demo(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from . import _convert
     from .overlap import overlaps
     from .shape import Shape
 
-    out = Path(args.out)
+    out = _convert.new_folder("--out", args.out)
+    pairs = _convert.count("--pairs", args.pairs)
+    thickness = _convert.positive("--thickness", args.thickness)
     out.mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng(args.seed)
+    rng = np.random.default_rng(_convert.seed_value(args.seed))
     fig, axes = plt.subplots(
         len(DEMO_PSI), len(DEMO_N), figsize=(2 * len(DEMO_N), 2 * len(DEMO_PSI))
     )
@@ -46,14 +49,14 @@ def _demo(args: argparse.Namespace) -> int:
     for i, psi in enumerate(DEMO_PSI):
         for j, n in enumerate(DEMO_N):
             t0 = time.perf_counter()
-            s = Shape.sesp(n, psi, args.thickness)
+            s = Shape.sesp(n, psi, thickness)
             build = time.perf_counter() - t0
             reach = 2 * s.bounding_radius
             poses = np.column_stack(
                 [
-                    rng.uniform(-reach, reach, args.pairs),
-                    rng.uniform(-reach, reach, args.pairs),
-                    rng.uniform(0, 2 * math.pi, args.pairs),
+                    rng.uniform(-reach, reach, pairs),
+                    rng.uniform(-reach, reach, pairs),
+                    rng.uniform(0, 2 * math.pi, pairs),
                 ]
             )
             t0 = time.perf_counter()
@@ -61,7 +64,7 @@ def _demo(args: argparse.Namespace) -> int:
             dt = time.perf_counter() - t0
             # fraction of the sampling square where the pair overlaps: a first excluded area
             a_ex = hit.mean() * (2 * reach) ** 2
-            rows.append((n, psi, s.area, len(s.vertices), a_ex, dt / args.pairs * 1e9, build * 1e3))
+            rows.append((n, psi, s.area, len(s.vertices), a_ex, dt / pairs * 1e9, build * 1e3))
             ax = axes[i, j]
             s.plot(ax, facecolor=plt.cm.viridis(psi / (2 * math.pi)), edgecolor="black")
             ax.plot([0], [0], "k+", ms=6)
@@ -73,7 +76,7 @@ def _demo(args: argparse.Namespace) -> int:
                 ax.set_title(f"n = {n:g}")
             if j == 0:
                 ax.set_ylabel(f"ψ = {psi / math.pi:g}π")
-    fig.suptitle(f"SeSPs, thickness {args.thickness:g} (+ marks the centre of curvature)")
+    fig.suptitle(f"SeSPs, thickness {thickness:g} (+ marks the centre of curvature)")
     fig.tight_layout()
     fig_path = out / "shapes.png"
     fig.savefig(fig_path, dpi=110)
@@ -90,8 +93,8 @@ def _demo(args: argparse.Namespace) -> int:
     table = "\n".join(lines)
     (out / "shapes.txt").write_text(table + "\n")
     print(table)
-    print(f"wrote {fig_path} and {out / 'shapes.txt'} ({args.pairs} random pairs per shape)")
-    _demo_pipeline(out, args.thickness, args.seed)
+    print(f"wrote {fig_path} and {out / 'shapes.txt'} ({pairs} random pairs per shape)")
+    _demo_pipeline(out, thickness, args.seed)
     return 0
 
 
@@ -155,6 +158,7 @@ def _pair(args: argparse.Namespace) -> int:
     from . import _convert
     from .pairwise import pairwise
 
+    out = None if args.out is None else _convert.new_file("--out", args.out)
     shape = _sesp_shape(args)
     r = pairwise(
         shape,
@@ -166,8 +170,8 @@ def _pair(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     line = r.summary()
-    if args.out:
-        path = r.write_parquet(args.out)
+    if out is not None:
+        path = r.write_parquet(out)
         line += f" -> {path}"
     print(line)
     return 0
@@ -178,6 +182,11 @@ def _disperse(args: argparse.Namespace) -> int:
     from .dispersion import disperse
     from .errors import Interrupted
 
+    out = None if args.out is None else _convert.new_file("--out", args.out)
+    plot_to = None if args.plot is None else _convert.new_file("--plot", args.plot)
+    if len(args.box) not in (1, 2):
+        print("sesp: error: --box takes L or Lx Ly", file=sys.stderr)
+        return 2
     shape = _sesp_shape(args)
     box = args.box if len(args.box) == 2 else args.box[0]
     try:
@@ -202,36 +211,39 @@ def _disperse(args: argparse.Namespace) -> int:
         f"{p['seconds'] / max(conf.attempts, 1) * 1e6:.2f} µs/attempt) for {shape!r} in a "
         f"{conf.box[0]:g} x {conf.box[1]:g} box"
     )
-    if args.out:
-        line += f" -> {conf.write_parquet(args.out)}"
-    if args.plot:
+    if out is not None:
+        line += f" -> {conf.write_parquet(out)}"
+    if plot_to is not None:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         ax = conf.plot()
-        ax.figure.savefig(args.plot, dpi=150)
+        ax.figure.savefig(plot_to, dpi=150)
         plt.close(ax.figure)
-        line += f", {args.plot}"
+        line += f", {plot_to}"
     print(line)
     return 130 if conf.stop_reason == "interrupted" else 0
 
 
 def _pack(args: argparse.Namespace) -> int:
+    from . import _convert
     from .errors import Interrupted
     from .packing import pack
     from .shape import Shape
 
+    out = None if args.out is None else _convert.new_file("--out", args.out)
+    count = _convert.count("--count", args.count)
     if args.disks:
         shapes = [Shape.disk(0.5), Shape.disk(0.7)]
-        counts = [args.count // 2, args.count - args.count // 2]
+        counts = [count // 2, count - count // 2]
     else:
         if args.n is None or args.psi is None:
             print("sesp: error: give --n and --psi (or --disks)", file=sys.stderr)
             return 2
         shapes = [_sesp_shape(args, tolerance=False)]
-        counts = [args.count]
+        counts = [count]
 
     try:
         run = pack(
@@ -251,15 +263,16 @@ def _pack(args: argparse.Namespace) -> int:
         run = stop.partial
         print("sesp: interrupted; keeping the increments done", file=sys.stderr)
     text = run.summary()
-    if args.out:
-        text += f" -> {run.write_parquet(args.out)}"
+    if out is not None:
+        text += f" -> {run.write_parquet(out)}"
     print(text)
     return 130 if run.interrupted else 0
 
 
 def _lammps(args: argparse.Namespace) -> int:
-    from . import lammps
+    from . import _convert, lammps
 
+    _convert.new_folder("--out", args.out)
     meta = lammps.write_scene(args.out, args.scene, replica=args.replica, spacing=args.spacing)
     err = ", ".join(f"{100 * e:+.2f} %" for e in meta["area_error"])
     print(
@@ -280,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="build shapes, test overlaps, write a figure")
     d.add_argument("--out", default="demo-out", help="output folder (default: demo-out)")
     d.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
-    d.add_argument("--pairs", type=int, default=200_000, help="random pairs per shape")
+    d.add_argument("--pairs", default="200000", help="random pairs per shape (e.g. 2e5)")
     d.add_argument("--seed", type=int, default=0)
     d.set_defaults(func=_demo)
 
@@ -336,7 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--psi", default=None, help="aperture: radians or e.g. '180deg'")
     k.add_argument("--thickness", type=float, default=0.1, help="particle thickness (default 0.1)")
     k.add_argument("--disks", action="store_true", help="bidisperse disks 1:1.4 instead")
-    k.add_argument("--count", type=int, default=256, help="particles (default 256)")
+    k.add_argument("--count", default="256", help="particles, e.g. 256 (default) or 1e3")
     k.add_argument("--seed", type=int, default=0)
     k.add_argument("--phi-start", type=float, default=0.1)
     k.add_argument("--phi-step", type=float, default=0.02)
@@ -432,12 +445,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from . import _convert
     from .scene import Scene, run
 
+    out = None if args.out is None else _convert.new_folder("--out", args.out)
     res = run(Scene.from_toml(Path(args.scene)), progress=None if not args.quiet else False)
     print(res.summary())
-    if args.out:
-        for p in res.write(args.out):
+    if out is not None:
+        for p in res.write(out):
             print(f"wrote {p}")
     return 0
 
@@ -458,18 +473,21 @@ def _study(args: argparse.Namespace) -> int:
     )
     for f in r["findings"]:
         print(f"- {f['claim']}: {f['verdict']}")
+    m = r["meta"]
     print(
         f"wrote {Path(args.out) / 'index.md'} and index.html, {len(r['tables'])} tables, "
-        f"{len(r['figures'])} figures in {r['meta']['seconds']:.0f} s "
-        f"({r['meta']['tasks'] - r['meta']['tasks_reused']} tasks run "
-        f"{r['meta']['executor']}, {r['meta']['tasks_reused']} reused)"
+        f"{len(r['figures'])} figures in {m['seconds']:.0f} s ({m['tasks_run']} tasks run "
+        f"{m['executor']}, {m['tasks_reused']} reused; {m['task_seconds']:.0f} s of task "
+        "time in all)"
     )
     return 0
 
 
 def _bench_accuracy(args: argparse.Namespace) -> int:
+    from . import _convert
     from .accuracy import report
 
+    _convert.new_folder("--out", args.out)
     r = report(args.out, scale="quick" if args.quick else "full", progress=not args.quiet)
     print(
         f"wrote {Path(args.out) / 'accuracy.md'}, accuracy.png, accuracy.parquet "
@@ -486,8 +504,9 @@ def main(argv: list[str] | None = None) -> int:
     except SespError as exc:
         print(f"sesp: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("sesp: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        # sesp.Interrupted says what was finished and how to go on
+        print(f"sesp: interrupted{': ' + str(exc) if str(exc) else ''}", file=sys.stderr)
         return 130
 
 

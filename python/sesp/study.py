@@ -13,11 +13,8 @@ from __future__ import annotations
 
 import hashlib
 import html
-import io
-import json
 import math
 import os
-import pickle
 import sys
 import time
 from pathlib import Path
@@ -25,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from . import _sesp
+from . import _convert, _parquet, _sesp
 from ._files import atomic_write
 from .errors import Interrupted, ParameterError
-from .scene import Scene, merge, run_replica
+from .scene import PRESETS, Scene, SceneResult, merge, run_replica
 from .shape import Shape
 
 FULL = {
@@ -140,8 +137,24 @@ def task_key(scene: Scene, replica: int) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+#: suffix of a task's result file (a container, :mod:`sesp._container`: data, never
+#: code; the pickles of earlier versions, ``*.pkl``, are never read)
+TASK_SUFFIX = ".task"
+
+
 def _task_path(tasks_dir: Path, scene: Scene, replica: int) -> Path:
-    return tasks_dir / f"{task_key(scene, replica)}.pkl"
+    return tasks_dir / f"{task_key(scene, replica)}{TASK_SUFFIX}"
+
+
+def read_task(path: str | Path) -> SceneResult:
+    """A task's result as :func:`run_task` wrote it (checked against its hashes; a
+    damaged file is a :class:`ParameterError` naming it)."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise ParameterError(f"task = {str(path)!r} cannot be read ({e})") from None
+    return SceneResult.from_bytes(data, str(path))
 
 
 def _remove_temporaries(tasks_dir: Path) -> None:
@@ -163,16 +176,15 @@ def run_task(scene: Scene, replica: int, path: str) -> str:
     target = Path(path)
     ck = _checkpoint_path(target)
     res = run_replica(scene, replica, checkpoint=ck)
-    atomic_write(target, pickle.dumps(res, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write(target, res.to_bytes())
     ck.unlink(missing_ok=True)
     return str(target)
 
 
 def _write_parquet(table: pl.DataFrame, path: Path, meta: dict) -> None:
-    """Parquet written atomically: a reader sees the old file or the whole new one."""
-    buf = io.BytesIO()
-    table.write_parquet(buf, metadata={"sesp": json.dumps(meta)})
-    atomic_write(path, buf.getvalue())
+    """Parquet (with its checksum, :mod:`sesp._parquet`) written atomically: a reader
+    sees the old file or the whole new one."""
+    atomic_write(path, _parquet.to_bytes(table, meta))
 
 
 def _execute(todo, workers, scheduler, done) -> tuple[bool, str]:
@@ -264,8 +276,9 @@ def study(
     if workers is not None and scheduler is not None:
         raise ParameterError("give workers (a local cluster) or scheduler, not both")
     g = dict(QUICK if quick else FULL)
-    g.update(grid or {})
-    out = Path(out)
+    g.update(_check_grid(grid))
+    seed = _convert.seed_value(seed)
+    out = _convert.new_folder("out", out)
     tasks_dir = out / "tasks"
     tasks_dir.mkdir(parents=True, exist_ok=True)
     _remove_temporaries(tasks_dir)
@@ -287,8 +300,10 @@ def study(
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), unit="task", desc="study")
+    finished: list = []
 
     def done(t) -> None:
+        finished.append(t)
         if bar is not None:
             bar.set_postfix_str(f"{t[0].name} #{t[1]}")
             bar.update(1)
@@ -302,6 +317,7 @@ def study(
     results = _assemble(plan, tasks_dir)
     complete = sum(len(per) for _, per in results) == sum(len(sc) for _, sc in plan)
     tables = _tables(results)
+    on_disk = sum(1 for t in tasks if Path(t[2]).exists())
     meta = {
         "sesp_version": _sesp.__version__,
         "python": sys.version.split()[0],
@@ -312,7 +328,11 @@ def study(
         "executor": where,
         "tasks": len(tasks),
         "tasks_reused": len(tasks) - len(todo),
+        "tasks_run": len(finished),
+        "tasks_finished": on_disk,
         "seconds": time.perf_counter() - t_start,
+        # every finished task's own time, the reused ones' included
+        "task_seconds": sum(t for _, per in results for r in per.values() for *_, t in r.stages),
         "scenes": [s.to_dict() for _, sc in plan for s in sc],
     }
     for name, t in tables.items():
@@ -321,7 +341,49 @@ def study(
     findings = _findings(tables)
     meta["seconds"] = time.perf_counter() - t_start
     _page(out, tables, figures, findings, meta)
-    return {"tables": tables, "figures": figures, "findings": findings, "meta": meta}
+    result = {"tables": tables, "figures": figures, "findings": findings, "meta": meta}
+    if interrupted:
+        raise Interrupted(
+            f"study interrupted: {on_disk} of {len(tasks)} tasks finished "
+            f"({len(finished)} in this run, {len(tasks) - len(todo)} reused); the partial "
+            f"tables and index are in {str(out)!r}. Rerun the same command to resume: the "
+            "finished tasks are kept, a stopped packing continues from its checkpoint",
+            result,
+        )
+    return result
+
+
+def _check_grid(grid: object) -> dict:
+    """``grid``'s overrides, each checked: unknown keys and values of the wrong type or
+    range are errors before anything runs."""
+    if grid is None:
+        return {}
+    if not isinstance(grid, dict):
+        raise ParameterError(f"grid = {grid!r} must be a dict of overrides of {sorted(FULL)}")
+    unknown = sorted(set(grid) - set(FULL))
+    if unknown:
+        raise ParameterError(f"grid keys {unknown} are unknown; known: {sorted(FULL)}")
+    out = dict(grid)
+    for key in ("n", "psi"):
+        if key in out:
+            v = out[key]
+            if isinstance(v, str | bytes) or not hasattr(v, "__iter__"):
+                raise ParameterError(f"grid['{key}'] = {v!r} must be a list of numbers")
+            vals = [_convert.real(f"grid['{key}']", x) for x in v]
+            if not vals:
+                raise ParameterError(f"grid['{key}'] is empty: give at least one value")
+            out[key] = tuple(vals)
+    for key in ("thickness", "dispersion_box", "rcp_overlap"):
+        if key in out:
+            out[key] = _convert.positive(f"grid['{key}']", out[key])
+    if "phi_cap" in out:
+        out["phi_cap"] = _convert.fraction("grid['phi_cap']", out["phi_cap"])
+    for key in ("replicas", "pair_samples", "dispersion_failures"):
+        if key in out:
+            out[key] = _convert.count(f"grid['{key}']", out[key])
+    if "preset" in out and out["preset"] not in PRESETS:
+        raise ParameterError(f"grid['preset'] = {out['preset']!r} must be one of {tuple(PRESETS)}")
+    return out
 
 
 def _assemble(plan, tasks_dir: Path) -> list[tuple[Shape, dict]]:
@@ -334,11 +396,7 @@ def _assemble(plan, tasks_dir: Path) -> list[tuple[Shape, dict]]:
             paths = [_task_path(tasks_dir, scene, k) for k in range(scene.replicas)]
             if not all(p.exists() for p in paths):
                 break
-            parts = []
-            for p in paths:
-                with open(p, "rb") as f:
-                    parts.append(pickle.load(f))
-            per[scene.protocol] = merge(parts)
+            per[scene.protocol] = merge([read_task(p) for p in paths])
         if per:
             results.append((shape, per))
         if len(per) < len(sc):
@@ -777,8 +835,15 @@ def _page(out: Path, tables, figures, findings, meta) -> None:
         f"n ∈ {list(meta['grid']['n'])}, ψ/π ∈ "
         f"{[round(p / math.pi, 3) for p in meta['grid']['psi']]}, thickness "
         f"{meta['grid']['thickness']}, {meta['grid']['replicas']} packing replica(s), "
-        f"preset {meta['grid']['preset']!r}; {meta['seconds']:.0f} s in all"
-        + (" (interrupted: partial)" if meta["interrupted"] else "")
+        f"preset {meta['grid']['preset']!r}; {meta['task_seconds']:.0f} s of task time in "
+        f"all, {meta['seconds']:.0f} s this run ({meta['tasks_reused']} of "
+        f"{meta['tasks']} tasks reused from earlier runs)"
+        + (
+            f" (interrupted: partial, {meta['tasks_finished']} of {meta['tasks']} tasks "
+            "finished; rerun to resume)"
+            if meta["interrupted"]
+            else ""
+        )
         + ".",
         "",
         "## Numbers",
