@@ -267,8 +267,12 @@ def study(
     run in-process by default, on a Dask ``LocalCluster`` of ``workers`` processes, or
     on the Dask scheduler at ``scheduler`` (``"tcp://host:port"``; its workers must see
     ``out``). The tables are the same bits whichever way the tasks ran. Ctrl-C (or a
-    killed process) loses only the tasks in flight; tables are written for the shapes
-    whose scenes had finished, and a rerun completes the rest."""
+    killed process) loses only the tasks in flight; tables and the index are written
+    for the shapes whose scenes had finished, and a rerun completes the rest. After
+    Ctrl-C it raises :class:`sesp.Interrupted` saying how many tasks finished, with the
+    partial result (this function's return value) in ``.partial``. Task results are
+    data (:meth:`sesp.scene.SceneResult.to_bytes`), never code; ``grid``'s keys and
+    values are checked before any task runs."""
     if workers is not None and (
         isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
     ):
