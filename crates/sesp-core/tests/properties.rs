@@ -91,3 +91,56 @@ proptest! {
         }
     }
 }
+
+/// A random polyline of 2–6 vertices in the unit square.
+fn polyline() -> impl Strategy<Value = Vec<[f64; 2]>> {
+    proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 2..7)
+        .prop_map(|v| v.into_iter().map(|(x, y)| [x, y]).collect())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// A centre line walked there and back (exactly, or back to a point 1e-12 off) is the
+    /// same union as walked once: the same area, centroid and polar moment (issue #31:
+    /// the fold-back counted its strip twice).
+    #[test]
+    fn a_fold_back_is_the_same_union(v in polyline(), t in 0.02f64..0.4, nudge in any::<bool>()) {
+        let once = Shape::polyline(&v, t, false).unwrap();
+        let mut folded = v.clone();
+        folded.extend(v.iter().rev().skip(1).copied());
+        if nudge {
+            let last = folded.len() - 1;
+            folded[last][1] += 1e-12;
+        }
+        let twice = Shape::polyline(&folded, t, false).unwrap();
+        // to rounding, and to the band that cuts a fold-back (1e-9 of the scale); a 1e-12
+        // nudge leaves the end disk nearly tangent to the side it returns along, whose
+        // crossings are √(2 r 1e-12) apart (held to 1e-9 on 10 000 cases by hand)
+        let tol = 1e-9 * (once.area() + once.inertia());
+        prop_assert!((once.area() - twice.area()).abs() <= tol, "{} vs {}", once.area(), twice.area());
+        let (c1, c2) = (once.centroid(), twice.centroid());
+        prop_assert!((c1[0] - c2[0]).abs().max((c1[1] - c2[1]).abs()) <= 1e-7, "{c1:?} vs {c2:?}");
+        prop_assert!((once.inertia() - twice.inertia()).abs() <= tol);
+        // a closed loop traced twice is the loop
+        if v.len() > 2 {
+            let loop1 = Shape::polyline(&v, t, true).unwrap();
+            let doubled: Vec<[f64; 2]> = v.iter().chain(v.iter()).copied().collect();
+            let loop2 = Shape::polyline(&doubled, t, true).unwrap();
+            let tol = 1e-9 * (loop1.area() + loop1.inertia());
+            prop_assert!((loop1.area() - loop2.area()).abs() <= tol, "{} vs {}", loop1.area(), loop2.area());
+        }
+    }
+
+    /// The checkpoint reader takes any bytes after its magic line and answers Ok or Err,
+    /// never a panic or an abort (a length prefix of 2^60 must not allocate it).
+    #[test]
+    fn packing_bytes_of_anything_are_read_or_refused(tail in proptest::collection::vec(any::<u8>(), 0..400)) {
+        // the magic line, as the refusal of empty bytes names it
+        let refusal = sesp_core::dynamics::Packing::from_bytes(b"").unwrap_err().to_string();
+        let magic = refusal.split("written by ").nth(1).expect("names its format");
+        let mut bytes = format!("{magic}\n").into_bytes();
+        bytes.extend_from_slice(&tail);
+        let _ = sesp_core::dynamics::Packing::from_bytes(&bytes);
+    }
+}

@@ -342,20 +342,20 @@ fn line_cover(p0: P, p1: P, prim: &Prim, out: &mut Vec<(f64, f64)>) {
     let d = [p1[0] - p0[0], p1[1] - p0[1]];
     match *prim {
         Prim::Disk { c, r } => {
+            // From the line's distance to the centre (a cross product) and the foot of
+            // the perpendicular, not the quadratic in s: its constant |p0 − c|² − r²
+            // cancels where the line nearly touches the circle (a fold-back's end disk
+            // beside the side it returns along), losing the chord's width to rounding.
             let w = [p0[0] - c[0], p0[1] - c[1]];
             let qa = d[0] * d[0] + d[1] * d[1];
-            let qb = 2.0 * (w[0] * d[0] + w[1] * d[1]);
-            let qc = w[0] * w[0] + w[1] * w[1] - r * r;
-            let disc = qb * qb - 4.0 * qa * qc;
-            if qa > 0.0 && disc > 0.0 {
-                let sq = disc.sqrt();
-                // stable roots
-                let q = -0.5 * (qb + qb.signum() * sq);
-                let (mut s0, mut s1) = (q / qa, if q != 0.0 { qc / q } else { -q / qa });
-                if s0 > s1 {
-                    std::mem::swap(&mut s0, &mut s1);
+            if qa > 0.0 {
+                let len = qa.sqrt();
+                let off = ((w[0] * d[1] - w[1] * d[0]) / len).abs();
+                if off < r {
+                    let half = ((r - off) * (r + off)).sqrt() / len;
+                    let foot = -(w[0] * d[0] + w[1] * d[1]) / qa;
+                    out.push((foot - half, foot + half));
                 }
-                out.push((s0, s1));
             }
         }
         Prim::Rect { a, e, len, r, .. } => {
