@@ -151,6 +151,17 @@ def test_counts_and_budgets():
         ({"box": 10, "counts": [-1]}, sesp.ParameterError, "counts"),
         ({"box": 10, "max_failures": 0}, sesp.ParameterError, "max_failures"),
         ({"box": 10, "max_attempts": 0.5}, sesp.ParameterError, "max_attempts"),
+        # read as an 8 x 8 box before (issue #31)
+        ({"box": "88"}, sesp.ParameterError, "box = '88' must be"),
+        ({"box": [8, "8"]}, sesp.ParameterError, "box"),
+        ({"box": 10, "counts": [2**64]}, sesp.ParameterError, r"counts\[0\]"),
+        ({"box": 10, "counts": ["a"]}, sesp.ParameterError, r"counts\[0\] = 'a'"),
+        ({"box": 10, "counts": True}, sesp.ParameterError, "counts = True"),
+        ({"box": 10, "counts": [True]}, sesp.ParameterError, "counts"),
+        ({"box": 10, "seed": True}, sesp.ParameterError, "seed"),
+        # 3e10 semicircles fit: 4 TB of poses, refused before placing the first (it
+        # grew by 20 MB/s)
+        ({"box": 1e5}, sesp.ParameterError, r"box = \(100000, 100000\) .*at most"),
     ],
 )
 def test_bad_input_names_the_parameter(kwargs, err, name):
@@ -178,11 +189,49 @@ def test_parquet_round_trip_and_plot(tmp_path):
         sesp.Configuration(c.poses, shapes[:1], c.box, c.species)
 
 
+@pytest.mark.parametrize(
+    ("poses", "needle"),
+    [
+        ([[1.0, float("nan"), 0.0]], r"poses\[0\] = \[1.0, nan, 0.0\]: every pose must be finite"),
+        ([[1.0, 2.0, float("inf")]], "finite"),
+        ([[1.0, 2.0 + 1j, 0.0]], "complex"),  # lost its imaginary part before
+        ([["1", "2", "3"]], "real numbers"),
+    ],
+)
+def test_a_configuration_refuses_poses_that_are_no_poses(poses, needle):
+    with pytest.raises(sesp.ParameterError, match=needle):
+        sesp.Configuration(poses, sesp.Shape.disk(0.5), 10)
+
+
+def test_a_damaged_configuration_file_is_refused(tmp_path):
+    # of 200 single-bit flips, 127 read back as silently different poses (one pose sum
+    # was -9.5e294) and one raised a polars PanicException (issue #31)
+    from damage import flip_bits
+
+    c = sesp.disperse(sesp.Shape.sesp(2, math.pi), 12, max_failures=300, seed=2)
+    data = c.to_parquet_bytes()
+    counts = flip_bits(
+        data,
+        tmp_path / "flip.parquet",
+        sesp.Configuration.read_parquet,
+        lambda b: np.array_equal(b.poses, c.poses) and b.provenance == c.provenance,
+    )
+    # the rest hit bytes that hold no data (padding, statistics, the writer's name)
+    assert counts["refused"] > 100, counts
+    # a valid file whose poses lie far outside the box (written by hand)
+    far = sesp.Configuration([[1e6, 0.0, 0.0]], sesp.Shape.disk(0.5), 10)
+    far.write_parquet(tmp_path / "far.parquet")
+    with pytest.raises(sesp.ParameterError, match="outside the box"):
+        sesp.Configuration.read_parquet(tmp_path / "far.parquet")
+    with pytest.raises(sesp.ParameterError, match="folder"):
+        c.write_parquet(tmp_path / "missing" / "c.parquet")
+
+
 CTRL_C = """
 import sys, sesp
 print("start", flush=True)
 try:
-    sesp.disperse(sesp.Shape.disk(0.01), 2000, max_failures=10**15, progress=False)
+    sesp.disperse(sesp.Shape.disk(0.01), 100, max_failures=10**15, progress=False)
 except sesp.Interrupted as stop:
     c = stop.partial
     print("interrupted", c.n, c.stop_reason, flush=True)

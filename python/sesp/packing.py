@@ -29,9 +29,7 @@ run's, and nothing past it is simulated.
 
 from __future__ import annotations
 
-import json
 import math
-import pickle
 import time
 import warnings
 from pathlib import Path
@@ -39,8 +37,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from . import _convert, _sesp
-from ._files import atomic_write
+from . import _container, _convert, _parquet, _sesp
 from ._progress import progress_callback
 from .configuration import Configuration, shape_list
 from .dispersion import disperse
@@ -53,27 +50,25 @@ UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
 #: √18 ≈ 4.24 a spring at the Coulomb limit makes its contact's normal stiffness negative.
 MAX_FRICTION = 4.0
-_CHECKPOINT = "sesp packing checkpoint"
+_CHECKPOINT = "packing checkpoint"
 
 
 def _read_checkpoint(path, parameters: dict, shapes) -> dict | None:
     """The checkpoint at ``path`` if it is this run's (None if there is none yet): its
     start configuration, native state, rows so far and last φ. One of another run is an error
-    naming what differs, so a rerun never continues the wrong packing."""
+    naming what differs, so a rerun never continues the wrong packing. The file is data
+    (:mod:`sesp._container`: JSON, arrays and the engine's bytes, bound by SHA-256
+    hashes), never code; a damaged or spliced file is refused before anything is used."""
     path = Path(path)
     if not path.exists():
         return None
+    head, members = _container.read(path, _CHECKPOINT, "checkpoint")
     try:
-        with open(path, "rb") as f:
-            saved = pickle.load(f)
-        ok = isinstance(saved, dict) and saved.get("kind") == _CHECKPOINT
-    except Exception as e:  # any unreadable file gets the same message
+        theirs = head["parameters"] | {"shapes": head["shapes"]}
+    except (KeyError, TypeError) as e:
         raise ParameterError(
-            f"checkpoint = {str(path)!r} is not a readable checkpoint ({e})"
-        ) from e
-    if not ok:
-        raise ParameterError(f"checkpoint = {str(path)!r} is not a sesp packing checkpoint")
-    theirs = saved["parameters"] | {"shapes": saved["shapes"]}
+            f"checkpoint = {str(path)!r} is not a readable sesp packing checkpoint ({e!r})"
+        ) from None
     ours = parameters | {"shapes": [s.to_dict() for s in shapes]}
     differ = sorted(k for k in ours.keys() | theirs.keys() if ours.get(k) != theirs.get(k))
     if differ:
@@ -81,6 +76,22 @@ def _read_checkpoint(path, parameters: dict, shapes) -> dict | None:
             f"checkpoint = {str(path)!r} is of another run (it differs in {differ}); "
             "delete it or give another path"
         )
+    try:
+        n = sum(parameters["counts"])
+        poses = np.frombuffer(members["poses"], dtype="<f8").reshape(n, 3)
+        species = np.frombuffer(members["species"], dtype="<i4")
+        saved = {
+            "poses": poses,
+            "species": species,
+            "box": tuple(head["box"]),
+            "state": members["state"],
+            "rows": int(head["rows"]),
+            "phi": float(head["phi"]),
+        }
+    except (KeyError, TypeError, ValueError) as e:
+        raise ParameterError(
+            f"checkpoint = {str(path)!r} is not a readable sesp packing checkpoint ({e!r})"
+        ) from None
     return saved
 
 
@@ -167,6 +178,21 @@ class PackingRun:
         #: particles for the density reached); rcp is then NaN unless reached before
         self.box_limited = bool(raw["box_limited"])
 
+    @classmethod
+    def _restore(cls, table, frames, contacts, scalars) -> PackingRun:
+        """A run from its stored parts (a study's task file, :mod:`sesp.scene`)."""
+        run = cls.__new__(cls)
+        run.table = table
+        run.frames = dict(frames)
+        run.contacts = dict(contacts)
+        run.parameters = dict(scalars["parameters"])
+        run.rlp_method = str(scalars["rlp_method"])
+        run.rlp, run.onset, run.rcp = (float(scalars[k]) for k in ("rlp", "onset", "rcp"))
+        run.interrupted = bool(scalars["interrupted"])
+        run.box_limited = bool(scalars["box_limited"])
+        run.resumed_at = scalars["resumed_at"]
+        return run
+
     def rigidity(self, label: str | None = None, method: str = "pebble", tol: float = 1e-8):
         """Rigid clusters of frame ``label`` (:func:`sesp.rigidity.analyse`, with its
         ``method`` and ``tol``); by default ``"rlp"``, or ``"onset"`` where no rigid
@@ -200,8 +226,8 @@ class PackingRun:
 
     def write_parquet(self, path: str | Path) -> Path:
         """Writes the table with the parameters, rlp, rcp and the frames (as JSON) in
-        the file metadata under ``sesp``."""
-        path = Path(path)
+        the file metadata under ``sesp``, and a SHA-256 of both (``sesp_sha256``)."""
+        path = _convert.new_file("path", path)
         meta = {
             "sesp_version": _sesp.__version__,
             "kind": "packing",
@@ -216,7 +242,7 @@ class PackingRun:
             },
             "shapes": [s.to_dict() for s in self.frames["start"].shapes],
         }
-        self.table.write_parquet(path, metadata={"sesp": json.dumps(meta)})
+        _parquet.write(self.table, path, meta)
         return path
 
     def summary(self) -> str:
@@ -242,6 +268,56 @@ class PackingRun:
 
     def __repr__(self) -> str:
         return f"<PackingRun {self.summary()}>"
+
+
+#: Hertz k: the protocol is invariant in it, and beyond these forces overflow (issue #31:
+#: 1e300 ended in NaN poses)
+STIFFNESS = (1e-12, 1e12)
+#: bytes a packing holds per body (poses, forces, velocities, its Verlet list with each
+#: pair's segment pairs, the network, the kept frames and their contacts, the result's
+#: copies; measured ~1 kB for semicircles), per increment (a row in the engine, the
+#: table and each checkpoint's copy) and per body of a frame kept by frame_every
+BODY_BYTES = 4096
+ROW_BYTES = 512
+FRAME_BODY_BYTES = 512
+#: increments (phi_max - phi_start) / phi_step beyond which pack warns: each is a
+#: relaxation of every body
+MANY_INCREMENTS = 10_000
+
+
+def _check_size(shapes, counts, phi_start, phi_step, phi_max, frame_every) -> None:
+    """Refuses, before anything runs, a packing whose start box cannot hold its bodies
+    or whose state does not fit in memory, and warns of one with very many increments."""
+    area = float(sum(k * s.area for k, s in zip(counts, shapes, strict=True)))
+    reach = max(s.bounding_radius for s in shapes)
+    side = math.sqrt(area / phi_start)
+    if side < 4 * reach:
+        need = math.ceil(sum(counts) * (4 * reach / side) ** 2)
+        raise ParameterError(
+            f"counts = {counts}: the start box at phi_start = {phi_start:g} is {side:.3g} "
+            f"wide, less than 4 bounding radii ({4 * reach:.3g}), so a body would meet its "
+            f"own periodic image; use at least {need} particles (or a lower phi_start)"
+        )
+    bodies = sum(counts)
+    increments = max(phi_max - phi_start, 0.0) / phi_step
+    frames = 0.0 if not frame_every else min(increments, 1.0 / frame_every)
+    need = bodies * BODY_BYTES + increments * ROW_BYTES + frames * bodies * FRAME_BODY_BYTES
+    _convert.memory(
+        "counts" if bodies * BODY_BYTES >= increments * ROW_BYTES else "phi_step",
+        counts if bodies * BODY_BYTES >= increments * ROW_BYTES else phi_step,
+        need,
+        f"a packing of {bodies} bodies with up to {increments:.3g} increments of "
+        f"{phi_step:g} from phi_start to phi_max",
+    )
+    if increments > MANY_INCREMENTS:
+        warnings.warn(
+            f"pack: phi_step = {phi_step:g} takes up to {increments:.3g} increments from "
+            f"phi_start = {phi_start:g} to phi_max = {phi_max:g}, each a relaxation of "
+            f"{bodies} bodies (the default 0.02 takes {(phi_max - phi_start) / 0.02:.0f}; "
+            "the transitions are bisected to `precision` in any case)",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_start: float):
@@ -373,13 +449,7 @@ def pack(
     ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
     """
     shapes = shape_list(shapes)
-    if isinstance(counts, int | np.integer) and not isinstance(counts, bool):
-        counts = [int(counts)]
-    c = np.asarray(counts)
-    if c.shape != (len(shapes),) or not np.issubdtype(c.dtype, np.integer) or np.any(c < 0):
-        raise ParameterError(
-            f"counts = {counts!r} must be {len(shapes)} non-negative integers, one per shape"
-        )
+    c = np.array(_convert.counts("counts", counts, len(shapes)), dtype=np.int64)
     if c.sum() < 2:
         raise ParameterError(f"counts = {counts!r}: a packing needs at least 2 particles")
     seed = _convert.seed_value(seed)
@@ -399,6 +469,12 @@ def pack(
         ("dt_factor", dt_factor),
     ):
         _convert.positive(name, v)
+    if not STIFFNESS[0] <= stiffness <= STIFFNESS[1]:
+        raise ParameterError(
+            f"stiffness = {stiffness!r} is out of range: {STIFFNESS[0]:g} <= stiffness <= "
+            f"{STIFFNESS[1]:g} (the protocol does not depend on k: rest, onset and time "
+            "step are relative to it; beyond, forces and energies overflow or underflow)"
+        )
     if relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
@@ -443,6 +519,7 @@ def pack(
             raise ParameterError(
                 f"frame_every = {frame_every!r} is out of range: 0 < frame_every < 1 (or None)"
             )
+    _check_size(shapes, [int(k) for k in c], phi_start, phi_step, phi_max, frame_every)
     thin = min(s.thickness for s in shapes)
     parameters = {
         "counts": [int(k) for k in c],
@@ -466,6 +543,8 @@ def pack(
         "until": until,
         "sesp_version": _sesp.__version__,
     }
+    if checkpoint is not None:
+        checkpoint = _convert.new_file("checkpoint", checkpoint)
     saved = _read_checkpoint(checkpoint, parameters, shapes) if checkpoint is not None else None
     if saved is not None:
         start = Configuration(saved["poses"], shapes, saved["box"], saved["species"])
@@ -474,17 +553,22 @@ def pack(
     write = None
     if checkpoint is not None:
         head = {
-            "kind": _CHECKPOINT,
             "parameters": parameters,
             "shapes": [sh.to_dict() for sh in shapes],
-            "poses": start.poses,
-            "box": start.box,
-            "species": start.species,
+            "box": list(start.box),
+        }
+        start_members = {
+            "poses": np.ascontiguousarray(start.poses, dtype="<f8").tobytes(),
+            "species": np.ascontiguousarray(start.species, dtype="<i4").tobytes(),
         }
 
         def write(state: bytes, rows: int, phi: float) -> None:
-            body = head | {"state": state, "rows": rows, "phi": phi}
-            atomic_write(checkpoint, pickle.dumps(body, protocol=5))
+            _container.write(
+                checkpoint,
+                _CHECKPOINT,
+                head | {"rows": rows, "phi": phi},
+                start_members | {"state": bytes(state)},
+            )
 
     t0 = time.perf_counter()
     with progress_callback(progress, 0, int(c.sum()) >= 200, "pack", "increments", "φ") as cb:
