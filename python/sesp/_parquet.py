@@ -1,5 +1,7 @@
-"""Parquet files with a checksum: sesp's metadata (JSON under the key ``sesp``) and a
-SHA-256 of that text and of the table's data (under ``sesp_sha256``), verified on read.
+"""Parquet files with a checksum: sesp's metadata (JSON under the key ``sesp``), a
+SHA-256 of that text and of the table's data (under ``sesp_sha256``), and a seal over
+the whole file's bytes (under ``sesp_file_sha256``), all verified on read; the seal
+before any Parquet reader sees the bytes.
 
 Parquet's own page checksums are optional and polars neither writes nor checks them:
 of 200 single-bit flips in a configuration file, 127 read back as silently different
@@ -24,8 +26,12 @@ from .errors import ParameterError
 
 META = "sesp"
 CHECKSUM = "sesp_sha256"
+#: the seal: the SHA-256 of the whole file with this value's digest zeroed, under SEAL_KEY
+SEAL_KEY = "sesp_file_sha256"
+SEAL_MARK = b"sesp-file-sha256:"
+_ZEROS = b"0" * 64
 #: metadata keys a sesp Parquet file may hold (polars adds the Arrow schema)
-KNOWN_KEYS = {META, CHECKSUM, "ARROW:schema"}
+KNOWN_KEYS = {META, CHECKSUM, SEAL_KEY, "ARROW:schema"}
 
 
 def _column_bytes(s: pl.Series) -> bytes:
@@ -54,18 +60,46 @@ def checksum(text: str, table: pl.DataFrame) -> str:
     return h.hexdigest()
 
 
-def write(table: pl.DataFrame, target, meta: dict) -> None:
-    """Writes ``table`` to ``target`` (a path or a binary file) with ``meta`` as JSON
-    and the checksum of both."""
-    text = json.dumps(meta)
-    table.write_parquet(target, metadata={META: text, CHECKSUM: checksum(text, table)})
+def _seal_at(data: bytes) -> int | None:
+    """Offset of the seal's digest in ``data`` (the last seal mark), else None."""
+    k = data.rfind(SEAL_MARK)
+    if k < 0 or k + len(SEAL_MARK) + 64 > len(data):
+        return None
+    return k + len(SEAL_MARK)
+
+
+def _sealed_digest(data: bytes, at: int) -> bytes:
+    return hashlib.sha256(data[:at] + _ZEROS + data[at + 64 :]).hexdigest().encode()
 
 
 def to_bytes(table: pl.DataFrame, meta: dict) -> bytes:
-    """:func:`write` into bytes."""
+    """The Parquet file of ``table`` with ``meta`` as JSON, the checksum of both, and
+    the seal: a SHA-256 of the whole file (its own digest zeroed), written into the
+    footer's metadata in place of zeros of the same length, so that the file stays
+    plain Parquet and is verified before any Parquet reader parses it (a damaged
+    footer could make the reader allocate without bound and abort the process)."""
+    text = json.dumps(meta)
+    metadata = {
+        META: text,
+        CHECKSUM: checksum(text, table),
+        SEAL_KEY: (SEAL_MARK + _ZEROS).decode(),
+    }
     buf = io.BytesIO()
-    write(table, buf, meta)
-    return buf.getvalue()
+    table.write_parquet(buf, metadata=metadata)
+    data = buf.getvalue()
+    at = _seal_at(data)
+    if at is None or data[at : at + 64] != _ZEROS:
+        raise RuntimeError("the Parquet writer did not keep the seal's metadata verbatim")
+    return data[:at] + _sealed_digest(data, at) + data[at + 64 :]
+
+
+def write(table: pl.DataFrame, target, meta: dict) -> None:
+    """Writes :func:`to_bytes` to ``target`` (a path or a binary file)."""
+    data = to_bytes(table, meta)
+    if hasattr(target, "write"):
+        target.write(data)
+    else:
+        Path(target).write_bytes(data)
 
 
 def read(source, name: str = "path") -> tuple[dict, pl.DataFrame]:
@@ -79,6 +113,12 @@ def read(source, name: str = "path") -> tuple[dict, pl.DataFrame]:
         return ParameterError(f"{name} = {where!r} is not a readable sesp Parquet file: {why}")
 
     data = bytes(source) if isinstance(source, bytes | bytearray) else Path(source).read_bytes()
+    at = _seal_at(data)
+    if at is not None:
+        if data[at : at + 64] != _sealed_digest(data, at):
+            raise refuse("its bytes do not match their seal (the file is damaged)")
+    elif SEAL_KEY.encode() in data:
+        raise refuse("its seal is damaged")
     try:
         meta = pl.read_parquet_metadata(io.BytesIO(data))
         table = pl.read_parquet(io.BytesIO(data))
