@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from .errors import ParameterError
+from .errors import InternalError, ParameterError
 
 META = "sesp"
 CHECKSUM = "sesp_sha256"
@@ -89,7 +89,7 @@ def to_bytes(table: pl.DataFrame, meta: dict) -> bytes:
     data = buf.getvalue()
     at = _seal_at(data)
     if at is None or data[at : at + 64] != _ZEROS:
-        raise RuntimeError("the Parquet writer did not keep the seal's metadata verbatim")
+        raise InternalError("the Parquet writer did not keep the seal's metadata verbatim")
     return data[:at] + _sealed_digest(data, at) + data[at + 64 :]
 
 
