@@ -178,24 +178,18 @@ def test_jammed_disks_have_a_spanning_rigid_cluster():
 
 
 def _net_forces(frame, contacts):
-    """Net Hertz force and torque (about each origin) per body from a contacts table,
+    """Net force and torque (about each origin) per body from a contacts table, summed
     in NumPy: an independent check of the Rust relaxation's rest claim."""
     n = len(frame.poses)
     i, j = contacts["i"].to_numpy(), contacts["j"].to_numpy()
-    nrm = np.column_stack([contacts["nx"].to_numpy(), contacts["ny"].to_numpy()])
-    pt = np.column_stack([contacts["x"].to_numpy(), contacts["y"].to_numpy()])
-    br = np.column_stack([contacts["bx"].to_numpy(), contacts["by"].to_numpy()])
-    mag = contacts["depth"].to_numpy() ** 1.5
-    fj = nrm * mag[:, None]
-    arm_i = pt - frame.poses[i, :2]
-    arm_j = arm_i - br
+    fj = np.column_stack([contacts["fx"].to_numpy(), contacts["fy"].to_numpy()])
     force = np.zeros((n, 2))
     torque = np.zeros(n)
     np.add.at(force, j, fj)
     np.add.at(force, i, -fj)
-    np.add.at(torque, j, arm_j[:, 0] * fj[:, 1] - arm_j[:, 1] * fj[:, 0])
-    np.add.at(torque, i, -(arm_i[:, 0] * fj[:, 1] - arm_i[:, 1] * fj[:, 0]))
-    return force, torque, mag.mean()
+    np.add.at(torque, i, contacts["torque_i"].to_numpy())
+    np.add.at(torque, j, contacts["torque_j"].to_numpy())
+    return force, torque, np.hypot(fj[:, 0], fj[:, 1]).mean()
 
 
 @pytest.mark.slow
@@ -274,18 +268,20 @@ def test_too_few_particles_end_the_run_instead_of_raising():
 
 
 @pytest.mark.slow
-def test_flat_faced_chevrons_jam_through_stalled_relaxations():
-    """n = 1 (straight faces): a face pressed on a face has no single deepest point, the
-    energy is kinked at its minimum and torques never balance to the tolerance. The
-    stall rule ends those relaxations (measured: 200 000 steps per jammed increment and
-    no RCP within 100 s before it); the run then finds the onset and RCP."""
+def test_flat_faced_chevrons_relax_to_rest_at_every_increment():
+    """n = 1 (straight faces): under point contacts a face pressed on a face had no
+    single deepest point, the energy was kinked at its minimum and every jammed
+    increment stalled. Under the elastic-foundation law the energy is smooth: every
+    accepted increment is at rest by the force and torque criterion, no stall guard
+    fires, and the onset comes before RCP with a backbone of non-rattlers."""
     chevron = sesp.Shape.sesp(1, "180deg", 0.3)
     run = sesp.pack(chevron, 16, seed=0, progress=False)
     t = run.table
     assert t["converged"].all()
-    assert t["stalled"].any()
+    assert not t["stalled"].any()
     assert 0.4 < run.onset < run.rcp < 0.7, (run.onset, run.rcp)
-    assert t["steps"].max() <= 20 * 2000  # no relaxation ran to max_steps
+    jammed = t.filter(t["jammed"])
+    assert jammed.height > 0 and (jammed["rattler_fraction"] < 0.5).all()
 
 
 def test_frames_at_chosen_increments():

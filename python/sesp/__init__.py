@@ -1,7 +1,8 @@
 """sesp: packings and dispersions of superellipse sector particles.
 
 A Rust engine (``sesp._sesp``) behind a Python API. Start with :class:`Shape`, then
-:func:`overlaps`, :func:`distance` and :func:`contacts`; :func:`pairwise` for the
+:func:`overlaps`, :func:`distance`, :func:`contacts` and :func:`contact_forces`;
+:func:`pairwise` for the
 excluded area and the allowed pair configurations; :func:`disperse` for random
 sequential addition, which returns a :class:`Configuration`; :mod:`sesp.analysis`
 (g(r), SODA tables and maps) and :mod:`sesp.plot` for the paper's figures;
@@ -14,7 +15,7 @@ from ._sesp import __version__, num_threads
 from .configuration import Configuration
 from .dispersion import disperse
 from .errors import BoxTooSmallError, InternalError, Interrupted, ParameterError, SespError
-from .overlap import Contacts, contacts, distance, overlaps
+from .overlap import Contacts, contact_forces, contacts, distance, overlaps
 from .packing import PackingRun, pack
 from .pairwise import PairResult, pairwise
 from .scene import Scene, SceneResult, run
@@ -39,6 +40,7 @@ __all__ = [
     "analysis",
     "exchange",
     "load",
+    "contact_forces",
     "contacts",
     "disperse",
     "distance",

@@ -69,6 +69,15 @@ def distance_many(
 ) -> npt.NDArray[np.float64]:
     """Matching rows, or one row of ``poses_a`` against every row of ``poses_b``."""
 
+def patches(
+    a: NativeShape,
+    pose_a: tuple[float, float, float],
+    b: NativeShape,
+    pose_b: tuple[float, float, float],
+    box: tuple[float, float] | None = None,
+) -> dict[str, npt.NDArray[Any]]:
+    """Elastic-foundation contact patches of two placed shapes, per unit stiffness."""
+
 def contacts(
     a: NativeShape,
     pose_a: tuple[float, float, float],
@@ -156,6 +165,7 @@ def network_rigidity(
     branch: npt.NDArray[np.float64],
     box: tuple[float, float],
     sliding: list[bool] | None = None,
+    bars: list[int] | None = None,
 ) -> dict[str, Any]: ...
 def network_rigidity_matrix(
     disk: list[bool],
@@ -167,6 +177,9 @@ def network_rigidity_matrix(
     box: tuple[float, float],
     tol: float,
     sliding: list[bool] | None = None,
+    bars: list[int] | None = None,
+    second_point: npt.NDArray[np.float64] | None = None,
+    second_normal: npt.NDArray[np.float64] | None = None,
 ) -> dict[str, Any]: ...
 def wrapping(
     n_bodies: int,

@@ -71,3 +71,40 @@ def contacts(a: Shape, pose_a, b: Shape, pose_b, box=None) -> Contacts:
         raise ParameterError("contacts takes one pose (x, y, angle) per shape")
     out = _sesp.contacts(a._native, tuple(pa[0]), b._native, tuple(pb[0]), _convert.box(box))
     return Contacts(*out)
+
+
+def contact_forces(a: Shape, pose_a, b: Shape, pose_b, box=None, stiffness: float = 1.0):
+    """The contact patches of ``a`` and ``b`` under the packings' contact law (the
+    elastic foundation along both centre lines; Hertz between two disks), as a Polars
+    table with one row per connected overlap: its centre of pressure ``x, y``, the unit
+    direction ``nx, ny`` of the force on ``b``, the force ``fx, fy`` on ``b`` and the
+    torques ``torque_a, torque_b`` about each body's origin (scaled by ``stiffness``),
+    the elastic ``energy``, the deepest overlap ``depth``, the normal ``stiffness``,
+    the overlap ``length`` along the centre lines and the ``bars`` the patch counts as
+    in the rigidity analysis (2 for an extended contact such as two faces pressed
+    together). The forces are the exact gradients of the energy (docs/decisions.md)."""
+    import polars as pl
+
+    pa, _ = _convert.poses("pose_a", pose_a)
+    pb, _ = _convert.poses("pose_b", pose_b)
+    if len(pa) != 1 or len(pb) != 1:
+        raise ParameterError("contact_forces takes one pose (x, y, angle) per shape")
+    k = _convert.positive("stiffness", stiffness)
+    out = _sesp.patches(a._native, tuple(pa[0]), b._native, tuple(pb[0]), _convert.box(box))
+    return pl.DataFrame(
+        {
+            "x": out["point"][:, 0],
+            "y": out["point"][:, 1],
+            "nx": out["normal"][:, 0],
+            "ny": out["normal"][:, 1],
+            "fx": k * out["force"][:, 0],
+            "fy": k * out["force"][:, 1],
+            "torque_a": k * out["torque"][:, 0],
+            "torque_b": k * out["torque"][:, 1],
+            "energy": k * out["energy"],
+            "depth": out["depth"],
+            "stiffness": k * out["stiffness"],
+            "length": out["length"],
+            "bars": out["bars"].astype(np.int64),
+        }
+    )

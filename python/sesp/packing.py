@@ -107,7 +107,8 @@ class PackingRun:
             and discarded since the row before, so ``steps + rejected_steps`` is all
             the work behind a row; a transition's row is the trial that first found it
             crossing, kept until the bisection narrowed its bracket; ``stalled``: the
-            relaxation stopped at a kinked energy minimum, see ``stall_window``;
+            relaxation was stopped by the stall guard, see ``stall_window``, and the
+            row is not at rest (``converged`` false);
             ``rigid_fraction`` the largest rigid cluster's share of all bodies;
             ``sliding_fraction`` the share of contacts at the Coulomb limit, NaN
             without friction).
@@ -150,6 +151,20 @@ class PackingRun:
                 continue
             prov = dict(parameters, method="pack", frame=label, phi=f["phi"])
             self.frames[label] = Configuration(f["poses"], shapes, f["box"], species, prov)
+            # one row per contact patch: its centre of pressure and force direction,
+            # force on j, torques about i's and j's origins, depth, overlap length, and
+            # the bars it counts as (two for an extended contact: their points and
+            # normals)
+            two = f["bars"] > 1
+            second = {
+                f"{c}2": np.where(two, f[name][:, d], np.nan)
+                for c, name, d in (
+                    ("x", "bar2_point", 0),
+                    ("y", "bar2_point", 1),
+                    ("nx", "bar2_normal", 0),
+                    ("ny", "bar2_normal", 1),
+                )
+            }
             self.contacts[label] = pl.DataFrame(
                 {
                     "i": f["i"],
@@ -158,9 +173,20 @@ class PackingRun:
                     "y": f["point"][:, 1],
                     "nx": f["normal"][:, 0],
                     "ny": f["normal"][:, 1],
+                    "fx": f["force"][:, 0],
+                    "fy": f["force"][:, 1],
+                    "torque_i": f["torque"][:, 0],
+                    "torque_j": f["torque"][:, 1],
                     "depth": f["depth"],
+                    "length": f["length"],
                     "bx": f["branch"][:, 0],
                     "by": f["branch"][:, 1],
+                    "bars": f["bars"].astype(np.int64),
+                    "x1": f["bar1_point"][:, 0],
+                    "y1": f["bar1_point"][:, 1],
+                    "nx1": f["bar1_normal"][:, 0],
+                    "ny1": f["bar1_normal"][:, 1],
+                    **second,
                 }
             )
             if f.get("sliding") is not None:
@@ -412,12 +438,10 @@ def pack(
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
             For ``"fire-mass"`` the cap itself in its mass-weighted units, where every
             network is stable below √2 (1.0 is 0.71 of that bound).
-        stall_window: a relaxation stops as *stalled* (counted as at rest, row column
-            ``stalled``) when over this many steps its worst residual has not halved and
-            its energy changed by less than 1e-4 of itself; 0 never. Flat faces (n = 1)
-            and cusps (n < 1) make the energy kinked at its minimum: the deepest point of
-            a face contact jumps between the face's ends as the pair turns, so torques
-            never balance to ``tolerance`` (docs/hard_cases.md).
+        stall_window: a guard against endless relaxations: one stops as *stalled*
+            (row column ``stalled``, and ``converged`` false: never counted as at rest,
+            jammed or a transition) when over this many steps its worst residual has
+            not halved and its energy changed by less than 1e-4 of itself; 0 never.
         rigidity: find rigid clusters in every relaxed state and locate RLP: True or
             ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
             the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for

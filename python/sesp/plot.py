@@ -157,9 +157,9 @@ def rigid_clusters(conf, analysis, ax=None, title: str | None = None):
 
 
 def force_network(conf, contacts: pl.DataFrame, ax=None, title: str | None = None):
-    """The contact forces of a packing frame as force chains: for every contact point a
-    line from each body's centroid to the point, its width proportional to the normal
-    force k δ^{3/2} (relative to the mean), over the particles in light grey. With
+    """The contact forces of a packing frame as force chains: for every contact a line
+    from each body's centroid to its centre of pressure, its width proportional to the
+    contact's force (relative to the mean), over the particles in light grey. With
     friction (a ``sliding`` column, :func:`sesp.pack` ``friction > 0``) the contacts
     that slide at the Coulomb limit are red. ``contacts`` is ``run.contacts[label]``
     of the same frame."""
@@ -187,7 +187,11 @@ def force_network(conf, contacts: pl.DataFrame, ax=None, title: str | None = Non
     branch = contacts.select("bx", "by").to_numpy()
     # j's centroid at its image next to i: i's origin + branch + (j's centroid - origin)
     cj = poses[i, :2] + branch + (c_lab[j] - poses[j, :2])
-    force = contacts["depth"].to_numpy() ** 1.5  # ∝ k δ^{3/2}; widths are relative
+    force = (
+        np.hypot(contacts["fx"].to_numpy(), contacts["fy"].to_numpy())
+        if "fx" in contacts.columns
+        else contacts["depth"].to_numpy() ** 1.5  # a table without forces: Hertz
+    )  # widths are relative
     width = 2.5 * force / force.mean()
     slides = (
         contacts["sliding"].to_numpy()

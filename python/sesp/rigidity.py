@@ -170,15 +170,17 @@ class RigidityAnalysis:
 def analyse(
     conf, contacts, method: str = "pebble", tol: float = 1e-8, friction: bool = False
 ) -> RigidityAnalysis:
-    """Rigid clusters of a packing (frictionless by default): each contact point is a
-    bar (a pair touching at two points gives two bars); bodies with fewer than 3 (disks)
-    or 4 contacts are rattlers, removed iteratively (removing one may make its neighbours
-    rattlers). All-disk packings play the (2, 3) game on the centres with one bar per
-    touching pair (a disk's rotation is decoupled); others the (3, 3) body-bar game.
+    """Rigid clusters of a packing (frictionless by default): each contact is a bar, or
+    two for an extended contact (column ``bars``: faces pressed together resist relative
+    rotation too); bodies held by fewer than 3 (disks) or 4 bars are rattlers, removed
+    iteratively (removing one may make its neighbours rattlers). All-disk packings play
+    the (2, 3) game on the centres with one bar per touching pair (a disk's rotation is
+    decoupled); others the (3, 3) body-bar game.
 
     ``conf`` is a :class:`~sesp.Configuration`, ``contacts`` its contact table
-    (``PackingRun.contacts[label]``: columns i, j, bx, by, and for the matrix method
-    x, y, nx, ny).
+    (``PackingRun.contacts[label]``: columns i, j, bx, by, optionally bars, and for the
+    matrix method each bar's point and normal: x1, y1, nx1, ny1 and, for two bars,
+    x2, y2, nx2, ny2; a table without them gives x, y, nx, ny, one bar each).
 
     ``method="pebble"`` (default) counts (milliseconds at 10^4 bodies);
     ``method="matrix"`` takes the numerical rank and null space of the rigidity matrix
@@ -205,6 +207,7 @@ def analyse(
         )
     pairs = contacts.select("i", "j").to_numpy().astype(np.int64).reshape(-1, 2)
     branch = contacts.select("bx", "by").to_numpy().astype(np.float64).reshape(-1, 2)
+    bars = [int(b) for b in contacts["bars"].to_list()] if "bars" in contacts.columns else None
     is_disk = [len(s.vertices) == 1 for s in conf.shapes]
     disk = [is_disk[int(k)] for k in conf.species]
     k, l = (2, 3) if all(disk) and not friction else (3, 3)  # noqa: E741
@@ -215,11 +218,22 @@ def analyse(
             np.ascontiguousarray(branch),
             conf.box,
             sliding,
+            bars,
         )
         return RigidityAnalysis(_result(raw, k, l), raw["rattler"], raw["wraps"], raw["bars"])
     tol = fraction("tol", tol)
-    point = contacts.select("x", "y").to_numpy().astype(np.float64).reshape(-1, 2)
-    normal = contacts.select("nx", "ny").to_numpy().astype(np.float64).reshape(-1, 2)
+
+    def rows(*names):
+        return np.ascontiguousarray(
+            contacts.select(*names).to_numpy().astype(np.float64).reshape(-1, 2)
+        )
+
+    first = "x1" in contacts.columns
+    point = rows("x1", "y1") if first else rows("x", "y")
+    normal = rows("nx1", "ny1") if first else rows("nx", "ny")
+    two = bars is not None and any(b > 1 for b in bars)
+    second_point = rows("x2", "y2") if two else None
+    second_normal = rows("nx2", "ny2") if two else None
     raw = _sesp.network_rigidity_matrix(
         disk,
         np.ascontiguousarray(conf.poses[:, :2]),
@@ -230,6 +244,9 @@ def analyse(
         conf.box,
         tol,
         sliding,
+        bars,
+        second_point,
+        second_normal,
     )
     game = MatrixResult(
         rank=int(raw["rank"]),

@@ -6,7 +6,7 @@
 //! evaluation through the relaxation's pair list, built (a step between rebuilds).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use sesp_core::dynamics::{hertz, PairList, System};
+use sesp_core::dynamics::{elastic, PairList, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
 use sesp_core::sampling::{rsa, RsaSpec};
@@ -61,7 +61,7 @@ fn bench_md(c: &mut Criterion) {
             };
             g.throughput(Throughput::Elements(n));
             g.bench_with_input(BenchmarkId::new(label, format!("n={n}")), &sys, |b, sys| {
-                b.iter(|| hertz(&sys.network().unwrap(), &sys.poses, 1.0))
+                b.iter(|| elastic(&sys.network().unwrap(), &sys.poses, 1.0))
             });
             // A relaxation step: the pair list (and each pair's segment pairs) built,
             // as between rebuilds (the relaxation's skin: 5 × 0.05 × thinnest thickness).
@@ -73,7 +73,7 @@ fn bench_md(c: &mut Criterion) {
             sys.network_listed(&mut list).unwrap();
             let id = BenchmarkId::new(format!("{label}_listed"), format!("n={n}"));
             g.bench_with_input(id, &sys, |b, sys| {
-                b.iter(|| hertz(&sys.network_listed(&mut list).unwrap(), &sys.poses, 1.0))
+                b.iter(|| elastic(&sys.network_listed(&mut list).unwrap(), &sys.poses, 1.0))
             });
         }
     }

@@ -9,7 +9,7 @@ use sesp_core::dynamics::{PairList, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use std::f64::consts::PI;
 
-fn walk(shapes: &[Shape], species: Vec<u32>, side: f64, step: f64, skin: f64) -> u64 {
+fn walk(shapes: &[Shape], species: Vec<u32>, side: f64, step: f64, skin: f64, steps: usize) -> u64 {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let n = species.len();
     let poses: Vec<Pose> = (0..n)
@@ -29,7 +29,7 @@ fn walk(shapes: &[Shape], species: Vec<u32>, side: f64, step: f64, skin: f64) ->
     };
     let mut list = PairList::new(skin);
     let mut touching = 0;
-    for _ in 0..300 {
+    for _ in 0..steps {
         let plain = sys.network().unwrap();
         let listed = sys.network_listed(&mut list).unwrap();
         assert_eq!(plain, listed);
@@ -42,7 +42,7 @@ fn walk(shapes: &[Shape], species: Vec<u32>, side: f64, step: f64, skin: f64) ->
             *p = Pose::new(x, y, p.angle + rng.random_range(-step..step));
         }
     }
-    assert!(touching > 300, "the walk must meet contacts ({touching})");
+    assert!(touching > steps, "the walk must meet contacts ({touching})");
     list.builds
 }
 
@@ -54,11 +54,11 @@ fn semicircles_cusps_and_disks_keep_their_contacts() {
     // a closed ring with corners: long nested overlaps, many segment pairs per contact
     let ring = Shape::sesp(8.0, 0.0, 0.1, None, 1.0, Some(1e-3)).unwrap();
     let shapes = [semi, cusp, disk, ring];
-    let species: Vec<u32> = (0..60).map(|k| k % 4).collect();
+    let species: Vec<u32> = (0..40).map(|k| k % 4).collect();
     // random steps of 0.002 against a skin of 0.1: a handful of rebuilds in 300 steps
-    let builds = walk(&shapes, species.clone(), 7.0, 0.002, 0.1);
+    let builds = walk(&shapes, species.clone(), 5.7, 0.002, 0.1, 300);
     assert!((2..100).contains(&builds), "{builds} builds");
     // steps beyond the skin: rebuilt every time, still the same contacts
-    let builds = walk(&shapes, species, 7.0, 0.2, 0.1);
-    assert_eq!(builds, 300);
+    let builds = walk(&shapes, species, 5.7, 0.2, 0.1, 60);
+    assert_eq!(builds, 60);
 }

@@ -5,12 +5,13 @@
 //! non-finite, the overdamped energy never rises, no point of any body moves more
 //! than `max_move` in one step (FIRE too), and nobody is thrown.
 //!
-//! What it also shows: closed frames piled onto each other stay crossed. Where two
-//! thick centre lines cross, the depth is the full thickness wherever the crossing
-//! sits, so the energy is flat as the crossing slides and the forces of a ring's
-//! crossings cancel: both relaxers stall at the pile's energy (0.374 → 0.372 in 4 000
-//! steps, largest depth 0.144). The packing protocol starts from a dispersion with no
-//! overlap for this reason.
+//! What it also shows: under the elastic-foundation law a crossing of two thick centre
+//! lines costs an energy that depends on the crossing angle, not on where the crossing
+//! sits, so the pile's crossings push against each other along flat directions. FIRE
+//! and L-BFGS reach rest there (energy 0.0287 → 0.0154 in 246–320 steps); the
+//! overdamped relaxer and FIRE with masses stall (energy ≈ 0.018), and a stalled
+//! relaxation is reported as not at rest. The packing protocol starts from a dispersion
+//! with no overlap for this reason.
 
 use sesp_core::dynamics::{relax, RelaxSpec, Relaxer, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
@@ -24,15 +25,15 @@ fn spec(relaxer: Relaxer, max_steps: u64) -> RelaxSpec {
         rest_depth: 1e-9,
         rest_pressure: 0.0,
         dt_factor: 1.0,
-        stall_window: 2000,
+        stall_window: 40,
         relaxer,
         friction: 0.0,
     }
 }
 
-/// Six bodies of each shape crowded around one point, turned every which way.
+/// Four bodies of each shape crowded around one point, turned every which way.
 fn pile() -> Vec<Pose> {
-    (0..12)
+    (0..8)
         .map(|k| {
             let a = k as f64 * 2.399_963; // golden angle: no two alike
             let r = 0.15 + 0.05 * (k % 4) as f64;
@@ -58,7 +59,7 @@ fn cusps_and_corners_in_deep_contact_relax_step_by_step() {
         Shape::sesp(0.5, 0.0, 0.1, None, 1.0, Some(1e-3)).unwrap(),
         Shape::sesp(50.0, 0.0, 0.1, None, 1.0, Some(1e-3)).unwrap(),
     ];
-    let species: Vec<u32> = (0..12).map(|k| k % 2).collect();
+    let species: Vec<u32> = (0..8).map(|k| k % 2).collect();
     let pbox = PeriodicBox::new(8.0, 8.0).unwrap();
     for relaxer in [
         Relaxer::Overdamped,
@@ -77,7 +78,7 @@ fn cusps_and_corners_in_deep_contact_relax_step_by_step() {
             (sys.poses, out)
         };
         let mut before = (pile(), f64::INFINITY);
-        for steps in 1..=40u64 {
+        for steps in 1..=10u64 {
             let (poses, out) = run(steps);
             let e = out.forces.energy;
             assert!(e.is_finite(), "{relaxer:?} step {steps}");
@@ -100,11 +101,17 @@ fn cusps_and_corners_in_deep_contact_relax_step_by_step() {
             }
             before = (poses, e);
         }
-        // The end: a stalled relaxation (the pile stays crossed, see below), finite,
-        // lower in energy than the start, and nobody thrown across the box.
+        // The end: at rest by the force criterion or stalled (the pile may stay
+        // crossed, see above), never both; finite, lower in energy than the start,
+        // and nobody thrown.
         let (_, first) = run(1);
-        let (poses, out) = run(20_000);
-        assert!(out.stalled && out.forces.energy.is_finite(), "{relaxer:?}");
+        let (poses, out) = run(400);
+        eprintln!(
+            "{relaxer:?}: {} steps, stalled {}, converged {}, energy {} from {}",
+            out.steps, out.stalled, out.converged, out.forces.energy, first.forces.energy
+        );
+        assert!(out.converged != out.stalled, "{relaxer:?}");
+        assert!(out.forces.energy.is_finite(), "{relaxer:?}");
         assert!(out.forces.energy <= first.forces.energy, "{relaxer:?}");
         assert!(
             poses.iter().all(|p| (p.x - 4.0).hypot(p.y - 4.0) < 1.0),

@@ -17,6 +17,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyDict};
 use sesp_core::analysis;
 use sesp_core::geometry::{self, PeriodicBox, Pose, Shape, ShapeKind};
+use sesp_core::rigidity::ContactBar;
 use sesp_core::sampling::{self, Keep, PairwiseSpec, Sampler};
 use sesp_core::SespError;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -389,6 +390,50 @@ fn contacts<'py>(
     ))
 }
 
+/// The contact patches of two placed shapes under the elastic-foundation law (see
+/// `sesp.contact_forces`): per patch its point, normal, depth, force on b and torques
+/// (on a, on b) per unit stiffness, energy per unit stiffness, normal stiffness,
+/// overlap length and bars.
+#[pyfunction]
+#[pyo3(signature = (a, pose_a, b, pose_b, r#box=None))]
+fn patches<'py>(
+    py: Python<'py>,
+    a: &PyShape,
+    pose_a: (f64, f64, f64),
+    b: &PyShape,
+    pose_b: (f64, f64, f64),
+    r#box: Option<(f64, f64)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let bx = pbox(py, r#box)?;
+    let (pa, pb) = (
+        Pose::new(pose_a.0, pose_a.1, pose_a.2),
+        Pose::new(pose_b.0, pose_b.1, pose_b.2),
+    );
+    let (sa, sb) = (a.inner.clone(), b.inner.clone());
+    let ps = guarded(py, move || {
+        geometry::patches(&sa, &pa, &sb, &pb, bx.as_ref())
+    })?;
+    let d = PyDict::new(py);
+    let pair = |g: &dyn Fn(&geometry::Patch) -> [f64; 2]| {
+        Array2::from_shape_fn((ps.len(), 2), |(k, j)| g(&ps[k])[j]).into_pyarray(py)
+    };
+    let one =
+        |g: &dyn Fn(&geometry::Patch) -> f64| Array1::from_iter(ps.iter().map(g)).into_pyarray(py);
+    d.set_item("point", pair(&|p| p.point))?;
+    d.set_item("normal", pair(&|p| p.normal))?;
+    d.set_item("force", pair(&|p| p.force))?;
+    d.set_item("torque", pair(&|p| p.torque))?;
+    d.set_item("depth", one(&|p| p.depth))?;
+    d.set_item("energy", one(&|p| p.energy))?;
+    d.set_item("stiffness", one(&|p| p.stiffness))?;
+    d.set_item("length", one(&|p| p.length))?;
+    d.set_item(
+        "bars",
+        Array1::from_iter(ps.iter().map(|p| p.bars)).into_pyarray(py),
+    )?;
+    Ok(d)
+}
+
 /// Runs `work` without the GIL, handing it a monitor that, between batches, re-takes the
 /// GIL to honour Ctrl-C and to call `progress(done, total, value)`. A Python error from
 /// either stops the work; it is returned beside the work's own result, so a method that
@@ -709,9 +754,10 @@ fn network_dict<'py>(
 
 /// Rigid clusters of a contact network (see `sesp.rigidity.analyse`): rattlers, the
 /// bars played, the game, and per cluster whether it wraps the box. `disk` says per
-/// body whether it is a disk; `sliding` (one flag per contact) asks for friction.
+/// body whether it is a disk; `sliding` (one flag per contact) asks for friction;
+/// `bars` (one per contact, 1 or 2) marks extended contacts.
 #[pyfunction]
-#[pyo3(signature = (disk, pairs, branch, r#box, sliding=None))]
+#[pyo3(signature = (disk, pairs, branch, r#box, sliding=None, bars=None))]
 fn network_rigidity<'py>(
     py: Python<'py>,
     disk: Vec<bool>,
@@ -719,37 +765,66 @@ fn network_rigidity<'py>(
     branch: PyReadonlyArray2<'py, f64>,
     r#box: (f64, f64),
     sliding: Option<Vec<bool>>,
+    bars: Option<Vec<u8>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let list = bar_list(py, &pairs, disk.len())?;
-    let br = points(py, "branch", &branch)?;
-    if br.len() != list.len() {
-        return Err(param(
-            py,
-            "branch",
-            format!("{} rows", br.len()),
-            &format!("one branch vector per contact ({})", list.len()),
-        ));
-    }
+    let br = rows_per_contact(py, "branch", &branch, list.len())?;
+    let bars = bars_per_contact(py, bars, list.len())?;
     let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
-    let contacts: Vec<(u32, u32, [f64; 2])> = list
-        .iter()
-        .zip(&br)
-        .map(|(b, v)| (b[0], b[1], *v))
+    let contacts: Vec<ContactBar> = (0..list.len())
+        .map(|e| ContactBar {
+            second: (bars[e] > 1).then_some(([0.0; 2], [1.0, 0.0])),
+            ..ContactBar::point_like(list[e][0], list[e][1], br[e])
+        })
         .collect();
     let r = guarded(py, move || {
-        sesp_core::rigidity::analyse_frictional(&disk, &contacts, sliding.as_deref(), &bx)
+        sesp_core::rigidity::analyse_contacts(&disk, &contacts, sliding.as_deref(), &bx)
     })?;
     let d = network_dict(py, r.rattler, &r.bars, &r.wraps)?;
     game_items(py, &d, r.game)?;
     Ok(d)
 }
 
+/// `rows` as one (x, y) per contact, or a `ParameterError` naming `name`.
+fn rows_per_contact(
+    py: Python<'_>,
+    name: &'static str,
+    rows: &PyReadonlyArray2<'_, f64>,
+    n: usize,
+) -> PyResult<Vec<[f64; 2]>> {
+    let v = points(py, name, rows)?;
+    if v.len() != n {
+        return Err(param(
+            py,
+            name,
+            format!("{} rows", v.len()),
+            &format!("one row per contact ({n})"),
+        ));
+    }
+    Ok(v)
+}
+
+/// The bars of each contact (1 when not given), each 1 or 2.
+fn bars_per_contact(py: Python<'_>, bars: Option<Vec<u8>>, n: usize) -> PyResult<Vec<u8>> {
+    let bars = bars.unwrap_or_else(|| vec![1; n]);
+    if bars.len() != n || bars.iter().any(|&b| !(1..=2).contains(&b)) {
+        return Err(param(
+            py,
+            "bars",
+            format!("{} entries", bars.len()),
+            &format!("1 or 2 for each contact ({n})"),
+        ));
+    }
+    Ok(bars)
+}
+
 /// `network_rigidity` by the rank of the rigidity matrix (see
 /// `sesp.rigidity.analyse(method="matrix")`): the contacts' points and normals give
-/// each bar's line, `centres` the bodies' reference points.
+/// each bar's line (`second_point`, `second_normal`: the second bar of contacts with
+/// `bars` 2), `centres` the bodies' reference points.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (disk, centres, pairs, branch, point, normal, r#box, tol, sliding=None))]
+#[pyo3(signature = (disk, centres, pairs, branch, point, normal, r#box, tol, sliding=None, bars=None, second_point=None, second_normal=None))]
 fn network_rigidity_matrix<'py>(
     py: Python<'py>,
     disk: Vec<bool>,
@@ -761,29 +836,43 @@ fn network_rigidity_matrix<'py>(
     r#box: (f64, f64),
     tol: f64,
     sliding: Option<Vec<bool>>,
+    bars: Option<Vec<u8>>,
+    second_point: Option<PyReadonlyArray2<'py, f64>>,
+    second_normal: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let list = bar_list(py, &pairs, disk.len())?;
+    let n = list.len();
     let centres = points(py, "centres", &centres)?;
-    let mut cols = Vec::new();
-    for (name, arr) in [("branch", &branch), ("point", &point), ("normal", &normal)] {
-        let v = points(py, name, arr)?;
-        if v.len() != list.len() {
+    let br = rows_per_contact(py, "branch", &branch, n)?;
+    let pt = rows_per_contact(py, "point", &point, n)?;
+    let nm = rows_per_contact(py, "normal", &normal, n)?;
+    let bars = bars_per_contact(py, bars, n)?;
+    let seconds = match (second_point, second_normal) {
+        (Some(p), Some(q)) => Some((
+            rows_per_contact(py, "second_point", &p, n)?,
+            rows_per_contact(py, "second_normal", &q, n)?,
+        )),
+        (None, None) if bars.iter().all(|&b| b == 1) => None,
+        _ => {
             return Err(param(
                 py,
-                name,
-                format!("{} rows", v.len()),
-                &format!("one row per contact ({})", list.len()),
-            ));
+                "second_point",
+                "missing",
+                "second_point and second_normal for contacts of two bars",
+            ))
         }
-        cols.push(v);
-    }
-    let contacts: Vec<sesp_core::rigidity::ContactBar> = (0..list.len())
-        .map(|e| sesp_core::rigidity::ContactBar {
+    };
+    let contacts: Vec<ContactBar> = (0..n)
+        .map(|e| ContactBar {
             i: list[e][0],
             j: list[e][1],
-            branch: cols[0][e],
-            point: cols[1][e],
-            normal: cols[2][e],
+            branch: br[e],
+            point: pt[e],
+            normal: nm[e],
+            second: match &seconds {
+                Some((p, q)) if bars[e] > 1 => Some((p[e], q[e])),
+                _ => None,
+            },
         })
         .collect();
     let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
@@ -817,6 +906,7 @@ fn frame_dict<'py>(
     py: Python<'py>,
     f: &sesp_core::dynamics::Frame,
     frictional: bool,
+    stiffness: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let poses = Array2::from_shape_fn((f.poses.len(), 3), |(i, j)| {
@@ -837,14 +927,42 @@ fn frame_dict<'py>(
     )?;
     d.set_item(
         "depth",
-        Array1::from_iter(c.iter().map(|c| c.depth)).into_pyarray(py),
+        Array1::from_iter(c.iter().map(|c| c.patch.depth)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "length",
+        Array1::from_iter(c.iter().map(|c| c.patch.length)).into_pyarray(py),
+    )?;
+    d.set_item(
+        "bars",
+        Array1::from_iter(c.iter().map(|c| c.patch.bars)).into_pyarray(py),
     )?;
     let pair = |g: &dyn Fn(&sesp_core::dynamics::PairContact) -> [f64; 2]| {
         Array2::from_shape_fn((c.len(), 2), |(k, j)| g(&c[k])[j])
     };
-    d.set_item("point", pair(&|c| c.point).into_pyarray(py))?;
-    d.set_item("normal", pair(&|c| c.normal).into_pyarray(py))?;
+    d.set_item("point", pair(&|c| c.patch.point).into_pyarray(py))?;
+    d.set_item("normal", pair(&|c| c.patch.normal).into_pyarray(py))?;
     d.set_item("branch", pair(&|c| c.branch).into_pyarray(py))?;
+    let force = |c: &sesp_core::dynamics::PairContact| c.patch.force.map(|v| stiffness * v);
+    d.set_item("force", pair(&force).into_pyarray(py))?;
+    let torque = |c: &sesp_core::dynamics::PairContact| c.patch.torque.map(|v| stiffness * v);
+    d.set_item("torque", pair(&torque).into_pyarray(py))?;
+    d.set_item(
+        "bar1_point",
+        pair(&|c| c.patch.bar_points[0]).into_pyarray(py),
+    )?;
+    d.set_item(
+        "bar1_normal",
+        pair(&|c| c.patch.bar_normals[0]).into_pyarray(py),
+    )?;
+    d.set_item(
+        "bar2_point",
+        pair(&|c| c.patch.bar_points[1]).into_pyarray(py),
+    )?;
+    d.set_item(
+        "bar2_normal",
+        pair(&|c| c.patch.bar_normals[1]).into_pyarray(py),
+    )?;
     // per contact, whether it slips at the Coulomb limit (None when frictionless)
     let sliding =
         frictional.then(|| Array1::from_iter(f.springs.iter().map(|s| s.sliding)).into_pyarray(py));
@@ -1008,28 +1126,28 @@ fn pack<'py>(
         "onset",
         r.onset
             .as_ref()
-            .map(|f| frame_dict(py, f, frictional))
+            .map(|f| frame_dict(py, f, frictional, stiffness))
             .transpose()?,
     )?;
     d.set_item(
         "rlp",
         r.rlp
             .as_ref()
-            .map(|f| frame_dict(py, f, frictional))
+            .map(|f| frame_dict(py, f, frictional, stiffness))
             .transpose()?,
     )?;
     d.set_item(
         "rcp",
         r.rcp
             .as_ref()
-            .map(|f| frame_dict(py, f, frictional))
+            .map(|f| frame_dict(py, f, frictional, stiffness))
             .transpose()?,
     )?;
-    d.set_item("last", frame_dict(py, &r.last, frictional)?)?;
+    d.set_item("last", frame_dict(py, &r.last, frictional, stiffness)?)?;
     let kept: Vec<Bound<'py, PyDict>> = r
         .frames
         .iter()
-        .map(|f| frame_dict(py, f, frictional))
+        .map(|f| frame_dict(py, f, frictional, stiffness))
         .collect::<PyResult<_>>()?;
     d.set_item("frames", kept)?;
     d.set_item("interrupted", r.interrupted)?;
@@ -1087,6 +1205,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(pack, m)?)?;
     m.add_function(wrap_pyfunction!(wrapping, m)?)?;
     m.add_function(wrap_pyfunction!(network_rigidity, m)?)?;
+    m.add_function(wrap_pyfunction!(patches, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(available_memory, m)?)?;
     m.add("MEMORY_SHARE", sesp_core::memory::SHARE)?;

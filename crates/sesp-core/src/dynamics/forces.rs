@@ -1,18 +1,19 @@
-//! The contact network of a configuration and the Hertzian forces on it.
+//! The contact network of a configuration and the elastic forces on it.
 //!
-//! Every contact point of every touching pair (several for concave pairs) pushes the
-//! two bodies apart along its normal with F = k δ^{3/2} (δ the overlap depth), and the
-//! elastic energy is U = (2/5) k δ^{5/2}, so F = dU/dδ. Torques are taken about each
-//! body's origin (its centre of curvature), the same point the pose places.
+//! Every touching pair is one or more contact patches ([`crate::geometry::patch`]): the
+//! elastic-foundation law along both centre lines, whose net force and torques are
+//! exact gradients of its energy; disk pairs are Hertzian, F = k δ^{3/2} with energy
+//! U = (2/5) k δ^{5/2}. Torques are taken about each body's origin (its centre of
+//! curvature), the same point the pose places.
 //!
 //! Contacts are found in parallel over fixed chunks of bodies (cell grid broad phase,
-//! the geometry's exact contacts), then forces are summed serially in contact order:
+//! the geometry's exact patches), then forces are summed serially in contact order:
 //! the result is the same bits for any thread count.
 
 use crate::error::Result;
 use crate::geometry::cells::CellGrid;
 use crate::geometry::{
-    contact_reach, contacts, contacts_among, near_segments, norm, NearPair, PeriodicBox, Pose,
+    contact_reach, near_segments, norm, patches, patches_among, NearPair, Patch, PeriodicBox, Pose,
     Shape,
 };
 use rayon::prelude::*;
@@ -39,21 +40,17 @@ const PAIR_CHUNK: usize = 32;
 /// different frames: a segment pair is left out only when it is surely out of reach.
 const SURE: f64 = 1e-9;
 
-/// One contact point between bodies i < j.
+/// One contact patch between bodies i < j.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairContact {
     /// First body.
     pub i: u32,
     /// Second body.
     pub j: u32,
-    /// Contact point in the lab frame, next to i's origin (not wrapped).
-    pub point: [f64; 2],
-    /// Unit normal from i towards j.
-    pub normal: [f64; 2],
-    /// Overlap depth (> 0).
-    pub depth: f64,
     /// x_j − x_i at the minimum image (the branch vector).
     pub branch: [f64; 2],
+    /// The patch (lab frame, next to i's origin; forces on j per unit stiffness).
+    pub patch: Patch,
 }
 
 /// Bodies in a periodic box: the state the dynamics evolves.
@@ -174,7 +171,7 @@ impl System<'_> {
         joined(chunks)
     }
 
-    /// Appends the contact points of bodies i < j to `out`, searched through the capsule
+    /// Appends the contact patches of bodies i < j to `out`, searched through the capsule
     /// hierarchies (`near` None) or among the segment pairs `near` alone.
     fn pair_contacts(
         &self,
@@ -188,23 +185,19 @@ impl System<'_> {
         let b = &self.shapes[self.species[j as usize] as usize];
         let branch = self.pbox.wrap([pj.x - pi.x, pj.y - pi.y]);
         let found = match near {
-            None => contacts(a, pi, b, pj, Some(&self.pbox))?,
-            Some(near) => contacts_among(a, pi, b, pj, Some(&self.pbox), near)?,
+            None => patches(a, pi, b, pj, Some(&self.pbox))?,
+            Some(near) => patches_among(a, pi, b, pj, Some(&self.pbox), near)?,
         };
-        for c in found {
-            out.push(PairContact {
-                i: i as u32,
-                j,
-                point: c.point,
-                normal: c.normal,
-                depth: c.depth,
-                branch,
-            });
-        }
+        out.extend(found.into_iter().map(|patch| PairContact {
+            i: i as u32,
+            j,
+            branch,
+            patch,
+        }));
         Ok(())
     }
 
-    /// Every contact point of every touching pair, ordered by i, then by j.
+    /// Every contact patch of every touching pair, ordered by i, then by j.
     pub fn network(&self) -> Result<Vec<PairContact>> {
         let reach = 2.0
             * self
@@ -318,7 +311,7 @@ pub struct Forces {
     pub force: Vec<[f64; 2]>,
     /// Net torque on each body about its origin.
     pub torque: Vec<f64>,
-    /// Elastic energy Σ (2/5) k δ^{5/2}.
+    /// Elastic energy.
     pub energy: f64,
     /// Σ branch · force on j (the contact virial; pressure = virial / (2 A)).
     pub virial: f64,
@@ -329,57 +322,81 @@ pub struct Forces {
     pub mean_force: f64,
     /// Largest overlap depth.
     pub max_depth: f64,
+    /// Largest normal stiffness of a contact (0 without contacts).
+    pub max_stiffness: f64,
 }
 
 impl PairContact {
     /// The arms from i's and j's origins to the contact point, j's origin taken at its
-    /// image near i (what torques and lever arms are computed from).
+    /// image near i (what tangential forces and lever arms are computed from).
     #[inline]
     pub(crate) fn arms(&self, poses: &[Pose]) -> ([f64; 2], [f64; 2]) {
         let pi = &poses[self.i as usize];
-        let ai = [self.point[0] - pi.x, self.point[1] - pi.y];
+        let p = self.patch.point;
+        let ai = [p[0] - pi.x, p[1] - pi.y];
         (ai, [ai[0] - self.branch[0], ai[1] - self.branch[1]])
     }
 }
 
 impl Forces {
-    /// Adds force `fj` on j at contact `c` (and −`fj` on i) with the torques it exerts
-    /// about each origin and its virial; returns i's arm to the contact point.
-    pub(crate) fn apply(&mut self, c: &PairContact, poses: &[Pose], fj: [f64; 2]) -> [f64; 2] {
+    /// No forces on `n` bodies.
+    fn zero(n: usize) -> Self {
+        Forces {
+            force: vec![[0.0; 2]; n],
+            torque: vec![0.0; n],
+            energy: 0.0,
+            virial: 0.0,
+            virial_abs: 0.0,
+            mean_force: 0.0,
+            max_depth: 0.0,
+            max_stiffness: 0.0,
+        }
+    }
+
+    /// Adds force `fj` on j (and −`fj` on i) and the torques `tij` on i and j, with its
+    /// virial.
+    fn add(&mut self, c: &PairContact, fj: [f64; 2], tij: [f64; 2]) {
         let (i, j) = (c.i as usize, c.j as usize);
-        let (ai, aj) = c.arms(poses);
         self.force[j][0] += fj[0];
         self.force[j][1] += fj[1];
         self.force[i][0] -= fj[0];
         self.force[i][1] -= fj[1];
-        self.torque[j] += aj[0] * fj[1] - aj[1] * fj[0];
-        self.torque[i] -= ai[0] * fj[1] - ai[1] * fj[0];
+        self.torque[i] += tij[0];
+        self.torque[j] += tij[1];
         let w = c.branch[0] * fj[0] + c.branch[1] * fj[1];
         self.virial += w;
         self.virial_abs += w.abs();
+    }
+
+    /// Adds force `fj` on j at contact `c`'s point (and −`fj` on i) with the torques it
+    /// exerts about each origin and its virial; returns i's arm to the contact point.
+    pub(crate) fn apply(&mut self, c: &PairContact, poses: &[Pose], fj: [f64; 2]) -> [f64; 2] {
+        let (ai, aj) = c.arms(poses);
+        let tij = [
+            -(ai[0] * fj[1] - ai[1] * fj[0]),
+            aj[0] * fj[1] - aj[1] * fj[0],
+        ];
+        self.add(c, fj, tij);
         ai
     }
 }
 
-/// Hertzian forces of `network` on `n` bodies at `poses` with stiffness `k`.
-pub fn hertz(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
-    let n = poses.len();
-    let mut f = Forces {
-        force: vec![[0.0; 2]; n],
-        torque: vec![0.0; n],
-        energy: 0.0,
-        virial: 0.0,
-        virial_abs: 0.0,
-        mean_force: 0.0,
-        max_depth: 0.0,
-    };
+/// The elastic forces of `network` on `n` bodies at `poses` with stiffness `k`: each
+/// patch's net force and torques (exact gradients of its energy) scaled by k.
+pub fn elastic(network: &[PairContact], poses: &[Pose], k: f64) -> Forces {
+    let mut f = Forces::zero(poses.len());
     let mut total = 0.0;
     for c in network {
-        let mag = k * c.depth * c.depth.sqrt();
-        f.apply(c, poses, [mag * c.normal[0], mag * c.normal[1]]);
-        f.energy += 0.4 * mag * c.depth;
-        f.max_depth = f.max_depth.max(c.depth);
-        total += mag;
+        let p = &c.patch;
+        f.add(
+            c,
+            [k * p.force[0], k * p.force[1]],
+            [k * p.torque[0], k * p.torque[1]],
+        );
+        f.energy += k * p.energy;
+        f.max_depth = f.max_depth.max(p.depth);
+        f.max_stiffness = f.max_stiffness.max(k * p.stiffness);
+        total += k * norm(p.force[0], p.force[1]);
     }
     if !network.is_empty() {
         f.mean_force = total / network.len() as f64;
@@ -402,7 +419,7 @@ mod tests {
         };
         let net = sys.network().unwrap();
         assert_eq!(net.len(), 1);
-        let f = hertz(&net, &sys.poses, 2.0);
+        let f = elastic(&net, &sys.poses, 2.0);
         let want = 2.0 * 0.1f64.powf(1.5);
         assert!((f.force[1][0] - want).abs() < 1e-12 && (f.force[0][0] + want).abs() < 1e-12);
         assert!(f.torque.iter().all(|t| t.abs() < 1e-12));
@@ -421,7 +438,7 @@ mod tests {
         };
         let net = sys.network().unwrap();
         assert!(!net.is_empty());
-        let f = hertz(&net, &sys.poses, 1.0);
+        let f = elastic(&net, &sys.poses, 1.0);
         assert!((f.force[0][0] + f.force[1][0]).abs() < 1e-12);
         assert!((f.force[0][1] + f.force[1][1]).abs() < 1e-12);
         // total torque about a common point vanishes: τ_i + τ_j + branch × F_j = 0

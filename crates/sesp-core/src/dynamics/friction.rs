@@ -1,17 +1,21 @@
-//! Coulomb friction: a tangential spring at every contact point, capped at μ F_n.
+//! Coulomb friction: a tangential spring at every contact patch, capped at μ F_n.
 //!
 //! Friction is history: the tangential force of a contact depends on how far its two
 //! surfaces have slid past each other since it formed (Cundall & Strack 1979). Each
-//! contact keeps that stretch ξ along its tangent t = (−n_y, n_x); the force on j is
-//! F_t = −k_t ξ t, and where |k_t ξ| would pass μ F_n the contact slips: ξ is cut back
-//! to μ F_n / k_t, which dissipates the excess. The tangential stiffness is Mindlin's
-//! for Hertz at Poisson ratio 0, k_t = dF_n/dδ = (3/2) k √δ: it vanishes with the
-//! overlap like the normal force, so a contact that opens leaves no spring behind.
-//! The spring's energy ½ k_t ξ² is part of the energy the relaxers lower, and the
-//! forces are its gradient: since k_t grows with δ, a stretched spring also pushes the
-//! bodies apart by ∂(½ k_t ξ²)/∂δ = (3/8) k ξ² / √δ, at most μ²/6 of F_n. Without that
-//! term the overdamped relaxer, which accepts only steps that lower the energy, stalls
-//! short of rest (measured: residual stuck at 3e-4 of the mean force on a dense pile).
+//! contact keeps that stretch ξ along its tangent t = (−n_y, n_x) at its centre of
+//! pressure; the force on j is F_t = −k_t ξ t, and where |k_t ξ| would pass μ F_n the
+//! contact slips: ξ is cut back to μ F_n / k_t, which dissipates the excess. The
+//! tangential stiffness is Mindlin's at Poisson ratio 0, k_t = dF_n/dδ, the patch's
+//! normal stiffness: (3/2) k √δ for Hertz, k′ L for a face of overlap length L. It
+//! vanishes with the overlap of a curved contact like the normal force, so a contact
+//! that opens leaves no spring behind. The spring's energy ½ k_t ξ² is part of the
+//! energy the relaxers lower, and the forces include its gradient along the normal:
+//! a stretched spring also pushes the bodies apart by ½ ξ² dk_t/dδ, (3/8) k ξ² / √δ for
+//! Hertz, at most μ²/6 of F_n. (For patches the derivative is taken for a uniform
+//! deepening, [`crate::geometry::Patch::stiffness_slope`]; it is exact for disks.)
+//! Without that term the overdamped relaxer, which accepts only steps that lower the
+//! energy, stalls short of rest (measured: residual stuck at 3e-4 of the mean force on
+//! a dense pile).
 //!
 //! A packing increment stretches them too: scaling every origin by s (the box's affine
 //! step; growing the particles in place is the same state in other units) moves j's
@@ -27,7 +31,7 @@
 //! when μ = 0: the frictionless dynamics never builds a spring.
 
 use super::forces::{Forces, PairContact};
-use crate::geometry::{PeriodicBox, Pose};
+use crate::geometry::{norm, PeriodicBox, Pose};
 use serde::{Deserialize, Serialize};
 
 /// A contact within this relative distance of the Coulomb limit counts as sliding: a
@@ -74,8 +78,9 @@ pub fn carry(
                 start += 1;
             }
             let (i, j) = (c.i as usize, c.j as usize);
-            let arm = [c.point[0] - new[i].x, c.point[1] - new[i].y];
-            let t = [-c.normal[1], c.normal[0]];
+            let (p, n) = (c.patch.point, c.patch.normal);
+            let arm = [p[0] - new[i].x, p[1] - new[i].y];
+            let t = [-n[1], n[0]];
             let mut xi = 0.0;
             let mut best = r2;
             for s in old[start..].iter().take_while(|s| (s.i, s.j) == (c.i, c.j)) {
@@ -113,9 +118,9 @@ pub fn coulomb(
 ) -> Vec<Spring> {
     let mut out = Vec::with_capacity(net.len());
     for (c, x) in net.iter().zip(xi.iter_mut()) {
-        let sq = c.depth.sqrt();
-        let kt = 1.5 * k * sq;
-        let cap = mu * k * c.depth * sq;
+        let p = &c.patch;
+        let kt = k * p.stiffness;
+        let cap = mu * k * norm(p.force[0], p.force[1]);
         if kt * x.abs() > cap {
             *x = x.signum() * cap / kt;
         }
@@ -124,8 +129,9 @@ pub fn coulomb(
         let ft = -kt * *x;
         // k_t grows with the overlap, so the spring's energy ½ k_t ξ² pushes the bodies
         // apart by ∂/∂δ of it: the normal part that makes these forces its gradient
-        let fn_extra = 0.375 * k * *x * *x / sq;
-        let (t, n) = ([-c.normal[1], c.normal[0]], c.normal);
+        let fn_extra = 0.5 * k * p.stiffness_slope * *x * *x;
+        let n = p.normal;
+        let t = [-n[1], n[0]];
         let fj = [ft * t[0] + fn_extra * n[0], ft * t[1] + fn_extra * n[1]];
         let ai = f.apply(c, poses, fj);
         f.energy += 0.5 * kt * *x * *x;
@@ -144,7 +150,7 @@ pub fn coulomb(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::forces::{hertz, System};
+    use crate::dynamics::forces::{elastic, System};
     use crate::geometry::Shape;
 
     fn pair(dy: f64, angle: f64) -> (Vec<PairContact>, Vec<Pose>) {
@@ -163,7 +169,7 @@ mod tests {
         let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
         let (net0, p0) = pair(0.0, 0.0);
         let mut xi0 = vec![0.0];
-        let mut f0 = hertz(&net0, &p0, 1.0);
+        let mut f0 = elastic(&net0, &p0, 1.0);
         let springs = coulomb(&net0, &mut xi0, &p0, 1.0, 10.0, &mut f0);
         // j slides up by 1e-4 (tangent (0, 1) for normal (1, 0)): ξ = 1e-4
         let (net1, p1) = pair(1e-4, 0.0);
@@ -171,14 +177,14 @@ mod tests {
         assert!((xi[0] - 1e-4).abs() < 1e-9, "{xi:?}");
         // j turns by φ about its centre: its surface point at the contact (arm a_j,
         // pointing to −x) moves by φ ẑ × a_j = φ a_j,x ŷ
-        let aj = net0[0].point[0] - p0[1].x;
+        let aj = net0[0].patch.point[0] - p0[1].x;
         assert!(aj < 0.0);
         let (net2, p2) = pair(0.0, 1e-4);
         let xi = carry(&springs, &net2, &p0, &p2, &pbox, 0.25, 0.0);
         assert!((xi[0] - 1e-4 * aj).abs() < 1e-9, "{xi:?}");
         // i turning the other way moves its surface point along with j's (gears): the
         // pair rolls and the spring is not stretched; turning the same way doubles it
-        let ai = net0[0].point[0] - p0[0].x;
+        let ai = net0[0].patch.point[0] - p0[0].x;
         for turn in [-1e-4, 1e-4] {
             let mut p3 = p2.clone();
             p3[0] = Pose::new(2.0, 2.0, turn);
@@ -203,7 +209,7 @@ mod tests {
             (1.0, 0.5, 0.5 * fnorm / kt, true),
             (-1.0, 0.5, -0.5 * fnorm / kt, true),
         ] {
-            let mut f = hertz(&net, &p, k);
+            let mut f = elastic(&net, &p, k);
             let mut xi = vec![xi0];
             let s = coulomb(&net, &mut xi, &p, k, mu, &mut f);
             assert!((xi[0] - want_xi).abs() < 1e-15 && s[0].sliding == slides);
@@ -211,7 +217,10 @@ mod tests {
             let ft = -kt * want_xi;
             assert!((f.force[1][1] - ft).abs() < 1e-12 && (f.force[0][1] + ft).abs() < 1e-12);
             // and turns both disks the same way (arms a_i along +x, a_j along −x)
-            let (ai, aj) = (net[0].point[0] - p[0].x, net[0].point[0] - p[1].x);
+            let (ai, aj) = (
+                net[0].patch.point[0] - p[0].x,
+                net[0].patch.point[0] - p[1].x,
+            );
             assert!((f.torque[1] - aj * ft).abs() < 1e-12);
             assert!((f.torque[0] + ai * ft).abs() < 1e-12);
             assert!(f.force[1][1].abs() <= mu * fnorm * (1.0 + 1e-12));
@@ -222,13 +231,19 @@ mod tests {
     fn a_spring_follows_its_own_contact_of_a_concave_pair() {
         // two contacts of one pair: each new contact takes the spring of the old contact
         // nearest to it, none of a contact too far away
-        let c = |y: f64| PairContact {
-            i: 0,
-            j: 1,
-            point: [1.0, y],
-            normal: [1.0, 0.0],
-            depth: 0.01,
-            branch: [1.0, 0.0],
+        let disks = [Shape::disk(0.5).unwrap()];
+        let template = System {
+            shapes: &disks,
+            species: &[0, 0],
+            poses: vec![Pose::new(0.0, 0.0, 0.0), Pose::new(0.99, 0.0, 0.0)],
+            pbox: PeriodicBox::new(10.0, 10.0).unwrap(),
+        }
+        .network()
+        .unwrap()[0];
+        let c = |y: f64| {
+            let mut c = template;
+            c.patch.point = [1.0, y];
+            c
         };
         let old = [
             Spring {
@@ -256,20 +271,19 @@ mod tests {
 
     #[test]
     fn the_forces_are_the_gradient_of_the_energy() {
-        // Two semicircles touching, springs stretched beforehand (inside the cone):
-        // E(q) = Σ (2/5) k δ^{5/2} + ½ k_t ξ² with ξ carried from q0 to q; the force and
-        // torque on each body must be −∂E/∂(x, y, θ) at q0 (central differences).
-        let s = [Shape::sesp(2.0, std::f64::consts::PI, 0.2, None, 1.0, Some(1e-4)).unwrap()];
+        // Two disks touching, springs stretched beforehand (inside the cone):
+        // E(q) = (2/5) k δ^{5/2}·(Hertz prefactor) + ½ k_t ξ² with ξ carried from q0 to
+        // q; the force and torque on each body must be −∂E/∂(x, y, θ) at q0 (central
+        // differences). Disks because there dk_t/dδ is exact; for extended patches the
+        // spring's normal push uses a uniform deepening (module docs).
+        let s = [Shape::disk(0.5).unwrap(), Shape::disk(0.7).unwrap()];
         let pbox = PeriodicBox::new(10.0, 10.0).unwrap();
-        let q0 = vec![
-            Pose::new(3.0, 3.0, 0.0),
-            Pose::new(0.82, 3.05, std::f64::consts::PI + 0.3),
-        ];
+        let q0 = vec![Pose::new(3.0, 3.0, 0.0), Pose::new(4.15, 3.05, 0.3)];
         let (k, mu) = (1.0, 10.0);
         let net_at = |poses: &[Pose]| {
             System {
                 shapes: &s,
-                species: &[0, 0],
+                species: &[0, 1],
                 poses: poses.to_vec(),
                 pbox,
             }
@@ -285,8 +299,13 @@ mod tests {
             .map(|(m, c)| Spring {
                 i: c.i,
                 j: c.j,
-                arm: [c.point[0] - q0[0].x, c.point[1] - q0[0].y],
-                xi: if m % 2 == 0 { 1.0 } else { -1.0 } * mu * c.depth / 1.5 / 3.0,
+                arm: [c.patch.point[0] - q0[0].x, c.patch.point[1] - q0[0].y],
+                // a third of the cap μ F_n / k_t
+                xi: if m % 2 == 0 { 1.0 } else { -1.0 }
+                    * mu
+                    * c.patch.force[0].hypot(c.patch.force[1])
+                    / c.patch.stiffness
+                    / 3.0,
                 force: 0.0,
                 sliding: false,
             })
@@ -294,7 +313,7 @@ mod tests {
         let at = |poses: &[Pose]| {
             let net = net_at(poses);
             let mut xi = carry(&springs0, &net, &q0, poses, &pbox, 0.1, 0.0);
-            let mut f = hertz(&net, poses, k);
+            let mut f = elastic(&net, poses, k);
             let sp = coulomb(&net, &mut xi, poses, k, mu, &mut f);
             assert!(sp.iter().all(|s| !s.sliding));
             f

@@ -1,6 +1,6 @@
-//! Dynamics: Hertzian contacts, relaxation to rest, quasi-static compression.
+//! Dynamics: elastic contacts, relaxation to rest, quasi-static compression.
 //!
-//! - [`forces`]: the contact network of a configuration and its Hertzian forces.
+//! - [`forces`]: the contact network of a configuration and its elastic forces.
 //! - [`friction`]: Coulomb friction, a tangential spring per contact (only when μ > 0).
 //! - [`relax`]: overdamped relaxation (monotone energy) or FIRE, to a documented rest.
 //! - [`pack`]: the compression protocol with bisection at the jamming onset and RCP.
@@ -10,7 +10,7 @@ pub mod friction;
 pub mod pack;
 pub mod relax;
 
-pub use forces::{hertz, Forces, PairContact, PairList, System};
+pub use forces::{elastic, Forces, PairContact, PairList, System};
 pub use friction::Spring;
 pub use pack::{
     finished, pack, rattlers, resume, start, Crossing, Frame, PackSpec, Packing, Row, Until,

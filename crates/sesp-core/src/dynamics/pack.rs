@@ -92,9 +92,9 @@ pub struct Row {
     pub phi: f64,
     /// Bodies per unit area.
     pub density: f64,
-    /// Contact points per body, all bodies (2 × contacts / N).
+    /// Contacts (patches) per body, all bodies (2 × contacts / N).
     pub z: f64,
-    /// Contact points per body among non-rattlers.
+    /// Contacts per body among non-rattlers.
     pub z_nonrattler: f64,
     /// Fraction of bodies that are rattlers.
     pub rattlers: f64,
@@ -110,9 +110,10 @@ pub struct Row {
     /// trials found crossing, reverted and not kept as the transition's state): with
     /// `steps`, the whole work of the row.
     pub rejected_steps: u64,
-    /// Whether the relaxation met the rest criterion (or stalled).
+    /// Whether the relaxation met the rest criterion. A state that missed it is no
+    /// result: it is never jammed, spanning or the RCP state.
     pub converged: bool,
-    /// Whether it stopped stalled at a kinked minimum ([`RelaxSpec::stall_window`]).
+    /// Whether it stopped stalled ([`RelaxSpec::stall_window`]), short of rest.
     pub stalled: bool,
     /// Wall time of the increment.
     pub seconds: f64,
@@ -157,6 +158,8 @@ pub struct Packing {
     pub rcp: Option<Frame>,
     /// The last accepted state.
     pub last: Frame,
+    /// The last accepted state at rest (converged): RCP is taken from it.
+    pub rest: Option<Frame>,
     /// States kept by [`PackSpec::frame_every`], in order of φ.
     pub frames: Vec<Frame>,
     /// Whether the monitor stopped the run.
@@ -197,7 +200,7 @@ pub struct Crossing {
 /// First bytes of a serialised [`Packing`]: the format is postcard's encoding of these
 /// structs, which changes with them, so a checkpoint is read only by the version
 /// that wrote it.
-const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 4\n");
+const MAGIC: &str = concat!("sesp-packing ", env!("CARGO_PKG_VERSION"), " format 5\n");
 
 impl Packing {
     /// The run as bytes (f64 bit for bit), for checkpoints: [`Packing::from_bytes`]
@@ -229,10 +232,30 @@ impl Packing {
     }
 }
 
+/// The network's contacts as the rigidity analysis sees them: each patch with its bars
+/// (two for an extended patch).
+pub fn contact_bars(network: &[PairContact]) -> Vec<crate::rigidity::ContactBar> {
+    network
+        .iter()
+        .map(|c| {
+            let p = &c.patch;
+            crate::rigidity::ContactBar {
+                i: c.i,
+                j: c.j,
+                branch: c.branch,
+                point: p.bar_points[0],
+                normal: p.bar_normals[0],
+                second: (p.bars > 1).then_some((p.bar_points[1], p.bar_normals[1])),
+            }
+        })
+        .collect()
+}
+
 /// Rattlers removed iteratively by the crate's one rule
-/// ([`crate::rigidity::min_contacts`], or [`crate::rigidity::MIN_FRICTIONAL_CONTACTS`]
-/// with `friction`): a body with fewer contacts among the remaining bodies is a
-/// rattler, and removing it may make its neighbours rattlers.
+/// ([`crate::rigidity::min_contacts`] bars, or
+/// [`crate::rigidity::MIN_FRICTIONAL_CONTACTS`] contacts with `friction`): a body held
+/// by fewer among the remaining bodies is a rattler, and removing it may make its
+/// neighbours rattlers.
 pub fn rattlers(
     shapes: &[Shape],
     species: &[u32],
@@ -240,7 +263,11 @@ pub fn rattlers(
     friction: bool,
 ) -> Vec<bool> {
     let need = crate::rigidity::needed_contacts(&disk_flags(shapes, species), friction);
-    let pairs: Vec<(u32, u32)> = network.iter().map(|c| (c.i, c.j)).collect();
+    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(network.len());
+    for c in network {
+        let bars = if friction { 1 } else { c.patch.bars.max(1) };
+        pairs.extend(std::iter::repeat_n((c.i, c.j), bars as usize));
+    }
     crate::rigidity::rattlers(&need, &pairs)
 }
 
@@ -262,29 +289,17 @@ fn row(
     let sliding = frictional.then_some(slip.as_slice());
     let analysis = if spec.rigidity {
         let disk = disk_flags(sys.shapes, sys.species);
+        let bars = contact_bars(&out.network);
         Some(match spec.matrix_tol {
             None => {
-                let pairs: Vec<(u32, u32, [f64; 2])> =
-                    out.network.iter().map(|c| (c.i, c.j, c.branch)).collect();
-                let r = crate::rigidity::analyse_frictional(&disk, &pairs, sliding, &sys.pbox)?;
+                let r = crate::rigidity::analyse_contacts(&disk, &bars, sliding, &sys.pbox)?;
                 let (largest, spans) = (r.largest_fraction(), r.spans());
                 (r.rattler, largest, spans, r.game.floppy_modes)
             }
             Some(tol) => {
                 let centres: Vec<[f64; 2]> = sys.poses.iter().map(|p| [p.x, p.y]).collect();
-                let geo: Vec<crate::rigidity::ContactBar> = out
-                    .network
-                    .iter()
-                    .map(|c| crate::rigidity::ContactBar {
-                        i: c.i,
-                        j: c.j,
-                        branch: c.branch,
-                        point: c.point,
-                        normal: c.normal,
-                    })
-                    .collect();
                 let r = crate::rigidity::analyse_matrix(
-                    &disk, &centres, &geo, sliding, &sys.pbox, tol,
+                    &disk, &centres, &bars, sliding, &sys.pbox, tol,
                 )?;
                 let (largest, spans) = (r.largest_fraction(), r.spans());
                 (r.rattler, largest, spans, r.matrix.floppy_modes)
@@ -331,9 +346,8 @@ fn row(
         },
         spans: rig.as_ref().is_some_and(|r| r.2),
         floppy_modes: rig.as_ref().map_or(0, |r| r.3),
-        jammed: out.contacts > 0
-            && out.converged
-            && pressure / spec.relax.stiffness > spec.onset_pressure,
+        // jammed: at rest, with a backbone (not every body a rattler), and pressed
+        jammed: kept > 0 && out.converged && pressure / spec.relax.stiffness > spec.onset_pressure,
         sliding: match slip.len() {
             0 => 0.0,
             m => slip.iter().filter(|&&s| s).count() as f64 / m as f64,
@@ -477,6 +491,7 @@ pub fn start(
     Ok(Packing {
         onset: row0.jammed.then(|| last.clone()),
         rlp: (row0.spans && row0.converged).then(|| last.clone()),
+        rest: row0.converged.then(|| last.clone()),
         rows: vec![row0],
         rcp: None,
         last,
@@ -629,10 +644,14 @@ pub fn resume(
             }
         }
         if too_deep {
-            p.rcp = Some(p.last.clone());
+            // the densest state at rest before the overlaps turn aphysical
+            p.rcp = p.rest.clone();
             break;
         }
         p.last = trial;
+        if r.converged {
+            p.rest = Some(p.last.clone());
+        }
         if jamming {
             p.onset = Some(p.last.clone());
             p.step = spec.phi_step;

@@ -16,11 +16,10 @@
 //! L-BFGS ([`Relaxer::Lbfgs`], frictionless only) minimises the elastic energy with
 //! quasi-Newton directions from the last eight steps; near jamming, where FIRE creeps
 //! along soft directions for 10⁴–10⁵ steps, it needs 2–5× fewer force evaluations on
-//! disks and circular arcs (docs/benchmarks.md). The energy is not smooth everywhere: a
-//! concave pair's second contact appears at the depth swing, not at zero depth, so the
-//! energy jumps there, and the force balance can lie just past a jump, where no descent
-//! leads. When a line search finds no lower energy in 12 halvings, FIRE (which follows
-//! forces only) takes over for the rest of that relaxation.
+//! disks and circular arcs (docs/benchmarks.md). The elastic-foundation energy is C¹
+//! ([`crate::geometry::patch`]), so a line search meets no jumps; where one still finds
+//! no lower energy in 12 halvings (rounding at a minimum reached to within it), FIRE,
+//! which follows forces only, takes over for the rest of that relaxation.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
@@ -31,7 +30,7 @@
 //! energy and their forces and torques part of the rest criterion; a trial step the
 //! overdamped relaxer rejects leaves the springs as they were.
 
-use super::forces::{disk_flags, hertz, Forces, PairList, System};
+use super::forces::{disk_flags, elastic, Forces, PairList, System};
 use super::friction::{carry, coulomb, Spring};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::{norm, Pose};
@@ -85,12 +84,10 @@ pub struct RelaxSpec {
     /// arcs (rotation coupling included). Larger is faster and leans on FIRE's
     /// restarts; the measured cost and effect are in docs/accuracy_packing.md.
     pub dt_factor: f64,
-    /// A relaxation is *stalled*, and stops, when over this many steps its worst
-    /// residual (force, torque / R, over the mean force) has not halved and its energy
-    /// has changed by less than 1e-4 of itself (0: never). Flat faces pressed together
-    /// (n = 1) and cusps (n < 1) make the energy kinked at its minimum: the deepest point
-    /// of a face contact jumps from one end of the face to the other as the pair turns,
-    /// so no state balances torques to `tolerance`, and FIRE creeps on for ever.
+    /// A relaxation is *stalled*, and stops unconverged, when over this many steps its
+    /// worst residual (force, torque / R, over the mean force) has not halved and its
+    /// energy has changed by less than 1e-4 of itself (0: never): a guard against
+    /// endless runs, whose states are not at rest and are never counted as such.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -107,16 +104,16 @@ pub struct RelaxSpec {
 pub struct RelaxOutcome {
     /// Steps taken (force evaluations for FIRE; accepted steps for overdamped).
     pub steps: u64,
-    /// Whether the rest criterion was met, or the relaxation stalled (`stalled`).
+    /// Whether the rest criterion was met (never for a stalled relaxation).
     pub converged: bool,
-    /// Whether it stopped because it stalled at a kinked minimum (see
-    /// [`RelaxSpec::stall_window`]) rather than by the force criterion.
+    /// Whether it stopped because it stalled (see [`RelaxSpec::stall_window`]) short of
+    /// the force criterion.
     pub stalled: bool,
     /// Forces at the final state.
     pub forces: Forces,
-    /// Number of contact points at the final state.
+    /// Number of contact patches at the final state.
     pub contacts: usize,
-    /// Contact points per body at the final state.
+    /// Contact patches per body at the final state.
     pub per_body: Vec<u32>,
     /// The final contact network.
     pub network: Vec<super::forces::PairContact>,
@@ -249,7 +246,7 @@ fn evaluate(
     tan: &Tangent,
 ) -> Result<(Forces, usize, Net, Vec<Spring>)> {
     let net = sys.network_listed(list)?;
-    let mut f = hertz(&net, &sys.poses, k);
+    let mut f = elastic(&net, &sys.poses, k);
     let springs = if tan.mu > 0.0 {
         let mut xi = carry(
             &tan.springs,
@@ -319,10 +316,11 @@ fn dot(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
 }
 
 /// Stiffness bound K of the stiffest contact for FIRE's and L-BFGS's step scale: 12 ×
-/// its normal stiffness 1.5 k √δ (six contacts, both sides), δ at least 1e-3 `max_move`.
+/// its normal stiffness (six contacts, both sides), at least that of a Hertz contact
+/// 1e-3 `max_move` deep.
 fn stiffest(f: &Forces, k: f64, max_move: f64) -> f64 {
-    let depth = f.max_depth.max(1e-3 * max_move);
-    1.5 * k * depth.sqrt() * 6.0 * 2.0
+    let floor = 1.5 * k * (1e-3 * max_move).sqrt();
+    f.max_stiffness.max(floor) * 6.0 * 2.0
 }
 
 /// Generalised forces (F, τ / g); bodies that do not `turn` get no rotational part.
@@ -336,7 +334,7 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
 }
 
 /// Per-body masses for [`Relaxer::FireMass`], in q-space: m_i = Σ_c K_c (1 + w_ic²) over
-/// i's contacts, K_c = 1.5 k √δ_c the contact's normal stiffness and w_ic = (arm × n) / g_i
+/// i's contacts, K_c the contact's normal stiffness and w_ic = (arm × n) / g_i
 /// its lever arm in q units (0 for a body that does not turn), at least the mean K_c.
 ///
 /// Why this mass: a contact's energy is K_c (u_i − u_j)² / 2 with u_i = n · x_i + w_ic q_i,
@@ -349,12 +347,13 @@ fn masses(net: &Net, poses: &[Pose], g: &[f64], turns: &[bool], k: f64) -> Vec<f
     let mut m = vec![0.0f64; poses.len()];
     let mut total = 0.0;
     for c in net {
-        let kc = 1.5 * k * c.depth.sqrt();
+        let kc = k * c.patch.stiffness;
         total += kc;
         let (ai, aj) = c.arms(poses);
+        let n = c.patch.normal;
         for (b, a) in [(c.i as usize, ai), (c.j as usize, aj)] {
             let w = if turns[b] {
-                (a[0] * c.normal[1] - a[1] * c.normal[0]) / g[b]
+                (a[0] * n[1] - a[1] * n[0]) / g[b]
             } else {
                 0.0
             };
@@ -597,7 +596,7 @@ pub fn relax_from(
             let precondition = relaxer == Relaxer::FireMass;
             let mut v = vec![[0.0f64; 3]; sys.poses.len()];
             // Plain FIRE: unit mass per q; a contact of stiffness K oscillates with
-            // period 2π / √K, K ≤ 1.5 k √δ per contact, so dt is capped from the
+            // period 2π / √K, K the contact's normal stiffness, so dt is capped from the
             // stiffest (`dt_factor` of 1 / √(12 K)). With masses (see [`masses`]) the
             // bound is √2 whatever the contacts, and `dt_factor` is the cap itself.
             let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
@@ -685,7 +684,8 @@ pub fn relax_from(
         }
         Relaxer::Lbfgs => {}
     }
-    let converged = stalled || at_rest(&f, &r, spec, nc, area);
+    // a stalled relaxation stopped short of rest: it is not converged
+    let converged = !stalled && at_rest(&f, &r, spec, nc, area);
     Ok(RelaxOutcome {
         steps,
         converged,
@@ -727,6 +727,7 @@ mod tests {
             virial_abs: 0.0,
             mean_force: 1.0,
             max_depth: 0.1,
+            max_stiffness: 0.0,
         }
     }
 
@@ -907,7 +908,7 @@ mod tests {
             let mut slipping = 0;
             for (c, s) in out.network.iter().zip(&out.springs) {
                 assert_eq!((c.i, c.j), (s.i, s.j));
-                let cap = 0.5 * c.depth.powf(1.5);
+                let cap = 0.5 * c.patch.depth.powf(1.5);
                 assert!(s.force.abs() <= cap * (1.0 + 1e-12), "{relaxer:?}");
                 slipping += s.sliding as usize;
             }
@@ -990,21 +991,21 @@ mod tests {
         let mut kq = nalgebra::DMatrix::<f64>::zeros(n, n);
         for c in &net {
             let (i, j) = (c.i as usize, c.j as usize);
-            let ai = [c.point[0] - sys.poses[i].x, c.point[1] - sys.poses[i].y];
-            let aj = [ai[0] - c.branch[0], ai[1] - c.branch[1]];
+            let (ai, aj) = c.arms(&sys.poses);
+            let nrm = c.patch.normal;
             let mut b = vec![0.0; n];
             for (body, arm, sign) in [(i, ai, -1.0), (j, aj, 1.0)] {
                 let w = if turns[body] {
-                    (arm[0] * c.normal[1] - arm[1] * c.normal[0]) / g[body]
+                    (arm[0] * nrm[1] - arm[1] * nrm[0]) / g[body]
                 } else {
                     0.0
                 };
-                b[3 * body] += sign * c.normal[0];
-                b[3 * body + 1] += sign * c.normal[1];
+                b[3 * body] += sign * nrm[0];
+                b[3 * body + 1] += sign * nrm[1];
                 b[3 * body + 2] += sign * w;
             }
             let b = nalgebra::DVector::from_vec(b);
-            kq += 1.5 * k * c.depth.sqrt() * &b * b.transpose();
+            kq += k * c.patch.stiffness * &b * b.transpose();
         }
         let s = nalgebra::DVector::from_iterator(n, (0..n).map(|r| 1.0 / m[r / 3].sqrt()));
         let scaled =

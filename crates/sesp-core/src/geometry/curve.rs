@@ -88,11 +88,13 @@ impl Chart {
     }
 
     /// The vertices at corners or cusps of the curve, increasing.
+    #[inline]
     pub fn kinks(&self) -> &[usize] {
         &self.kinks
     }
 
     /// Polar angle of vertex `k`; for closed rings any integer k (periodic, unwrapped).
+    #[inline]
     pub fn vertex_param(&self, k: i64) -> f64 {
         let n = self.polar.len() as i64;
         if self.closed {
@@ -197,6 +199,7 @@ impl Chart {
     }
 
     /// The curve point at polar angle φ.
+    #[inline]
     pub fn point(&self, phi: f64) -> [f64; 2] {
         if self.parametric {
             return self.parametric_jet(phi).p;
@@ -212,6 +215,7 @@ impl Chart {
     /// The curve point at polar angle φ with its derivatives. The unit circle (the
     /// semicircles of the paper's reference scene) takes no powers: radius_cs and the
     /// derivative sums were ~15 % of a semicircle packing's step (perf).
+    #[inline]
     pub fn jet(&self, phi: f64) -> Jet {
         if self.parametric {
             return self.parametric_jet(phi);
@@ -234,7 +238,14 @@ impl Chart {
 }
 
 impl Chart {
+    /// Whether the curve is the unit circle (its nearest point to any point is radial).
+    #[inline]
+    pub fn is_circle(&self) -> bool {
+        self.circle
+    }
+
     /// Whether the parameter is the parametric angle θ rather than the polar angle.
+    #[inline]
     pub fn is_parametric(&self) -> bool {
         self.parametric
     }
@@ -245,10 +256,13 @@ impl Chart {
     fn parametric_jet(&self, theta: f64) -> Jet {
         let (s, c) = theta.sin_cos();
         let (p, q, a) = (2.0 / self.curve.n, 2.0 / self.curve.m, self.curve.aspect);
+        // one power per coordinate (e − 2 ≥ 0; the paper's n = 1 and 0.5 take none):
+        // pow was 30 % of a diamond pair's contact law (perf)
         let part = |w: f64, e: f64| {
             let aw = w.abs();
-            let (w0, w1) = (aw.powf(e), aw.powf(e - 1.0));
-            let w2 = if e == 2.0 { 1.0 } else { aw.powf(e - 2.0) };
+            let w2 = super::superellipse::pow(aw, e - 2.0);
+            let w1 = w2 * aw;
+            let w0 = w1 * aw;
             (w.signum() * w0, e * w1, e * w.signum(), w0, w2)
         };
         let (x0, x1, sx, ax, x2) = part(c, p);

@@ -230,6 +230,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn vparam(&self, k: i64) -> f64 {
         match self.chart {
             Some(c) => c.vertex_param(k),
@@ -237,6 +238,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn wrap_vertex(&self, k: i64) -> u32 {
         if self.closed {
             k.rem_euclid(self.nseg) as u32
@@ -247,6 +249,7 @@ impl<'a> Line<'a> {
 
     /// The smooth piece holding segment `seg` (unwrapped): between the kinks around it,
     /// or the line's ends; every segment of a polyline is a piece of its own.
+    #[inline]
     fn piece(&self, seg: i64) -> Piece {
         let Some(chart) = self.chart else {
             return Piece {
@@ -288,11 +291,23 @@ impl<'a> Line<'a> {
 
     /// Whether vertex k is a corner or cusp of a chart (where a parametric chart's speed
     /// vanishes).
+    #[inline]
     fn is_kink(&self, k: i64) -> bool {
-        self.chart.is_some_and(|c| c.kink(k).is_some())
+        self.chart.is_some_and(|c| {
+            let kinks = c.kinks();
+            !kinks.is_empty() && {
+                let v = if self.closed {
+                    k.rem_euclid(self.nseg)
+                } else {
+                    k
+                };
+                v >= 0 && kinks.binary_search(&(v as usize)).is_ok()
+            }
+        })
     }
 
     /// The piece's identity (its first vertex, wrapped; `u32::MAX` for a whole loop).
+    #[inline]
     fn piece_id(&self, p: Piece) -> u32 {
         match p.bounds {
             Some((lo, _)) => self.wrap_vertex(lo),
@@ -300,6 +315,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn place(&self, v: [f64; 2]) -> [f64; 2] {
         [
             self.rot[0] * v[0] - self.rot[1] * v[1],
@@ -308,6 +324,7 @@ impl<'a> Line<'a> {
     }
 
     /// The placed point and derivatives at parameter t (of segment `seg` for polylines).
+    #[inline]
     fn jet(&self, t: f64, seg: i64) -> Jet {
         let j = match self.chart {
             Some(c) => c.jet(t),
@@ -331,6 +348,17 @@ impl<'a> Line<'a> {
             p: [p[0] + self.shift[0], p[1] + self.shift[1]],
             d1: self.place(j.d1),
             d2: self.place(j.d2),
+        }
+    }
+
+    /// The placed jet of the unit circle at the angle whose (sin, cos) is given.
+    #[inline]
+    fn circle_jet(&self, s: f64, c: f64) -> Jet {
+        let p = self.place([c, s]);
+        Jet {
+            p: [p[0] + self.shift[0], p[1] + self.shift[1]],
+            d1: self.place([-s, c]),
+            d2: self.place([-c, -s]),
         }
     }
 
@@ -404,43 +432,46 @@ const WINDOW: i64 = 4;
 impl Line<'_> {
     /// The nearest point to P on the piece holding segment `seg`: Newton on the squared
     /// distance from `t0`, steps capped to a window of segments, never uphill.
-    fn project_piece(&self, p: [f64; 2], seg: i64, t0: f64) -> Foot {
+    fn project_piece(&self, p: [f64; 2], seg: i64, t0: f64, jet0: Option<Jet>) -> Foot {
         let piece = self.piece(seg);
         let (plo, phi) = match piece.bounds {
             Some((lo, hi)) => {
                 let (a, b) = (self.vparam(lo), self.vparam(hi));
                 // a hair inside at corners and cusps (one-sided derivatives)
-                let hair = |k: i64, d: f64| if self.is_kink(k) { NUDGE * d } else { 0.0 };
-                let (da, db) = (self.vparam(lo + 1) - a, b - self.vparam(hi - 1));
-                (a + hair(lo, da), b - hair(hi, db))
+                let ha = if self.is_kink(lo) {
+                    NUDGE * (self.vparam(lo + 1) - a)
+                } else {
+                    0.0
+                };
+                let hb = if self.is_kink(hi) {
+                    NUDGE * (b - self.vparam(hi - 1))
+                } else {
+                    0.0
+                };
+                (a + ha, b - hb)
             }
             None => (f64::NEG_INFINITY, f64::INFINITY),
         };
-        let mut seg = seg;
-        let mut t = t0.clamp(plo, phi);
-        let mut best: Option<(f64, f64, i64, Jet)> = None;
+        if self.chart.is_some_and(|c| c.is_circle()) {
+            return self.project_circle(p, seg, t0, piece, plo, phi);
+        }
+        // steps of at most a quarter of a window of segments around the start
+        let cap =
+            0.25 * (self.vparam(seg + 1 + WINDOW).min(phi) - self.vparam(seg - WINDOW).max(plo));
         let size = 1.0 + dot(p, p).sqrt();
-        for _ in 0..60 {
-            let j = self.jet(t, seg);
-            let r = sub(j.p, p);
+        // a polyline's piece is its segment; a chart's jets need no segment
+        let mut t = t0.clamp(plo, phi);
+        // a warm start's own jet serves the first Newton step
+        let mut jet = match jet0 {
+            Some(j) if t == t0 => j,
+            _ => self.jet(t, seg),
+        };
+        for _ in 0..40 {
+            let r = sub(jet.p, p);
             let f = 0.5 * dot(r, r);
-            if let Some(b) = best {
-                if f > b.0 {
-                    // uphill: halve back towards the best point
-                    t = 0.5 * (t + b.1);
-                    seg = self.seg_of(t, b.2);
-                    if (t - b.1).abs() * dot(b.3.d1, b.3.d1).sqrt() < 1e-15 * size {
-                        break;
-                    }
-                    continue;
-                }
-            }
-            best = Some((f, t, seg, j));
-            let g = dot(r, j.d1);
-            let speed2 = dot(j.d1, j.d1);
-            let h = speed2 + dot(r, j.d2);
-            let lo = self.vparam(seg - WINDOW).max(plo);
-            let hi = self.vparam(seg + 1 + WINDOW).min(phi);
+            let g = dot(r, jet.d1);
+            let speed2 = dot(jet.d1, jet.d1);
+            let h = speed2 + dot(r, jet.d2);
             let at_end = t <= plo || t >= phi;
             // at a corner or cusp the parametric speed vanishes: a minimum there if
             // the distance grows inwards to second order
@@ -450,25 +481,40 @@ impl Line<'_> {
             }
             let mut dt = if stationary {
                 // a maximum of the distance: step inwards
-                0.05 * (hi - lo) * if t <= plo { 1.0 } else { -1.0 }
+                0.2 * cap * if t <= plo { 1.0 } else { -1.0 }
             } else if h > 0.0 {
                 -g / h
             } else {
                 -g / speed2.max(1e-300)
             };
-            let speed2 = speed2.max(1e-300);
-            let cap = 0.25 * (hi - lo);
             if cap > 0.0 {
                 dt = dt.clamp(-cap, cap);
             }
-            let next = (t + dt).clamp(plo, phi);
-            if (next - t).abs() * speed2.sqrt() < 1e-15 * size {
+            // never uphill (halving the step); a step that moves the point by less than
+            // 1e-5 is Newton's last one (it leaves ~1e-10 of the size, and the distance
+            // is stationary: ~1e-20), taken even where rounding makes it look uphill
+            let mut last = false;
+            let mut taken = false;
+            for _ in 0..30 {
+                let next = (t + dt).clamp(plo, phi);
+                if next == t {
+                    break;
+                }
+                let jn = self.jet(next, seg);
+                let rn = sub(jn.p, p);
+                let speed = speed2.max(dot(jn.d1, jn.d1)).sqrt();
+                let tiny = (next - t).abs() * speed < 1e-5 * size;
+                if 0.5 * dot(rn, rn) <= f || tiny {
+                    (t, jet, last, taken) = (next, jn, tiny, true);
+                    break;
+                }
+                dt *= 0.5;
+            }
+            if !taken || last {
                 break;
             }
-            t = next;
-            seg = self.seg_of(t, seg);
         }
-        let (_, t, seg, jet) = best.expect("one iteration ran");
+        let seg = self.seg_of(t, seg);
         let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
         // At a corner or cusp the parametric speed vanishes, and Newton stops where its
         // steps no longer move the point, short of the end in the parameter: a foot
@@ -493,10 +539,79 @@ impl Line<'_> {
         }
     }
 
-    /// Start parameter on segment k for the nearest point to P (from the chord).
+    /// [`Line::project_piece`] on the unit circle: the nearest point is radial, at the
+    /// polar angle of P (unwrapped next to `t0`), or the piece's end nearer to it.
+    fn project_circle(
+        &self,
+        p: [f64; 2],
+        seg: i64,
+        t0: f64,
+        piece: Piece,
+        plo: f64,
+        phi: f64,
+    ) -> Foot {
+        // P in the body frame, relative to the circle's centre
+        let d = sub(p, self.shift);
+        let local = [
+            self.rot[0] * d[0] + self.rot[1] * d[1],
+            -self.rot[1] * d[0] + self.rot[0] * d[1],
+        ];
+        let raw = local[1].atan2(local[0]);
+        let turns = ((t0 - raw) / std::f64::consts::TAU).round();
+        let free = raw + turns * std::f64::consts::TAU;
+        // outside the piece: the end nearer along the circle (both ends are reached
+        // along it, the nearer end is the nearer point)
+        let t = if free < plo || free > phi {
+            let gap = |b: f64| {
+                let x = (free - b).rem_euclid(std::f64::consts::TAU);
+                x.min(std::f64::consts::TAU - x)
+            };
+            if gap(plo) <= gap(phi) {
+                plo
+            } else {
+                phi
+            }
+        } else {
+            free
+        };
+        let rho = super::norm(local[0], local[1]);
+        let jet = if t == free && rho > 0.0 {
+            // radial: the foot's (cos, sin) is P's direction, no trigonometry
+            self.circle_jet(local[1] / rho, local[0] / rho)
+        } else {
+            self.jet(t, seg)
+        };
+        let seg = self.seg_of(t, seg);
+        let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
+        let feature = match piece.bounds {
+            Some((lo, _)) if t <= plo => Feature::Vertex(self.wrap_vertex(lo)),
+            Some((_, hi)) if t >= phi => Feature::Vertex(self.wrap_vertex(hi)),
+            _ => Feature::Piece(self.piece_id(piece), cross(jet.d1, sub(p, jet.p)) >= 0.0),
+        };
+        Foot {
+            t,
+            seg,
+            jet,
+            dist,
+            feature,
+        }
+    }
+
+    /// Start parameter on segment k for the nearest point to P (from the chord, whose
+    /// ends are the polyline's vertices: the curve's own points).
     fn chord_start(&self, p: [f64; 2], k: i64) -> f64 {
         let (t0, t1) = (self.vparam(k), self.vparam(k + 1));
-        let (q0, q1) = (self.jet(t0, k).p, self.jet(t1, k).p);
+        let w = if self.closed {
+            k.rem_euclid(self.nseg)
+        } else {
+            k.clamp(0, self.nseg - 1)
+        } as usize;
+        let [v0, v1] = self.shape.segments()[w];
+        let place = |v: [f64; 2]| {
+            let q = self.place(v);
+            [q[0] + self.shift[0], q[1] + self.shift[1]]
+        };
+        let (q0, q1) = (place(v0), place(v1));
         let d = sub(q1, q0);
         let l2 = dot(d, d);
         let u = if l2 > 0.0 {
@@ -509,7 +624,7 @@ impl Line<'_> {
 
     /// The nearest point to P on the piece of segment `seg` from `warm` (else from the
     /// chord) and, where that is a kink, on the pieces beyond it.
-    fn project(&self, p: [f64; 2], seg: i64, warm: Option<f64>) -> Foot {
+    fn project(&self, p: [f64; 2], seg: i64, warm: Option<&Foot>) -> Foot {
         if is_disk(self.shape) {
             let q = self.shift;
             return Foot {
@@ -524,8 +639,10 @@ impl Line<'_> {
                 feature: Feature::Vertex(0),
             };
         }
-        let t0 = warm.unwrap_or_else(|| self.chord_start(p, seg));
-        let mut foot = self.project_piece(p, seg, t0);
+        let mut foot = match warm {
+            Some(w) => self.project_piece(p, seg, w.t, Some(w.jet)),
+            None => self.project_piece(p, seg, self.chord_start(p, seg), None),
+        };
         for _ in 0..4 {
             let Feature::Vertex(_) = foot.feature else {
                 break;
@@ -538,7 +655,7 @@ impl Line<'_> {
             if !self.closed && !(0..self.nseg).contains(&other) {
                 break; // a true end of the line
             }
-            let alt = self.project_piece(p, other, foot.t);
+            let alt = self.project_piece(p, other, foot.t, None);
             if alt.dist < foot.dist {
                 foot = alt;
             } else {
@@ -597,6 +714,44 @@ struct Component {
     slope: f64,
 }
 
+/// The deepest g of an interval from its ends and Gauss nodes: a parabola through the
+/// deepest point and its neighbours where that is inside (its vertex, no deeper than
+/// the rise to it allows), else the deepest point.
+fn interpolated_peak(l: &Eval, nodes: &[Eval; 4], r: &Eval) -> f64 {
+    let pts: [(f64, f64); 6] = [
+        (l.u, l.g),
+        (nodes[0].u, nodes[0].g),
+        (nodes[1].u, nodes[1].g),
+        (nodes[2].u, nodes[2].g),
+        (nodes[3].u, nodes[3].g),
+        (r.u, r.g),
+    ];
+    let (k, &(_, gk)) = pts
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+        .expect("six points");
+    if k == 0 || k == 5 {
+        return gk;
+    }
+    let ((x0, y0), (x1, y1), (x2, y2)) = (pts[k - 1], pts[k], pts[k + 1]);
+    // divided differences: y = y1 + b (x − x1) + c (x − x1)(x − x0)... in Newton form
+    let d01 = (y1 - y0) / (x1 - x0);
+    let d12 = (y2 - y1) / (x2 - x1);
+    let c = (d12 - d01) / (x2 - x0);
+    if c >= 0.0 {
+        return gk;
+    }
+    // vertex of y = y1 + d01 (x − x1) + c (x − x1)(x − x0)
+    let xv = 0.5 * (x0 + x1) - d01 / (2.0 * c);
+    let yv = y1 + d01 * (xv - x1) + c * (xv - x1) * (xv - x0);
+    if xv > x0 && xv < x2 && yv.is_finite() {
+        yv.max(gk).min(gk + (gk - y0.min(y2)))
+    } else {
+        gk
+    }
+}
+
 fn push_seg(v: &mut Vec<i64>, s: i64) {
     if v.last() != Some(&s) {
         v.push(s);
@@ -623,7 +778,7 @@ struct Pass<'l, 'a> {
 impl Pass<'_, '_> {
     /// g and its derivatives at parameter u of X's segment `seg`, Y's nearest point
     /// searched from `warm` (its segment and parameter) and on every candidate piece.
-    fn eval(&self, u: f64, seg: i64, warm: Option<(i64, f64)>) -> Eval {
+    fn eval(&self, u: f64, seg: i64, warm: Option<Foot>) -> Eval {
         let jet = self.x.jet(u, seg);
         let mut foot: Option<Foot> = None;
         let mut consider = |f: Foot| {
@@ -632,9 +787,9 @@ impl Pass<'_, '_> {
             }
         };
         let first = match warm {
-            Some((s, t)) => {
-                consider(self.y.project(jet.p, s, Some(t)));
-                Some(self.y.piece_id(self.y.piece(s)))
+            Some(w) => {
+                consider(self.y.project(jet.p, w.seg, Some(&w)));
+                Some(self.y.piece_id(self.y.piece(w.seg)))
             }
             None => None,
         };
@@ -700,8 +855,8 @@ impl Pass<'_, '_> {
         e
     }
 
-    fn warm(e: &Eval) -> Option<(i64, f64)> {
-        Some((e.foot.seg, e.foot.t))
+    fn warm(e: &Eval) -> Option<Foot> {
+        Some(e.foot)
     }
 
     /// The extremum of g on [a, b] where `sign` × g' is > 0 at a and < 0 at b (a
@@ -748,34 +903,61 @@ impl Pass<'_, '_> {
     /// (g > 0): safeguarded Newton. U changes by O(ε³) with the root's error ε.
     fn root(&self, mut out: Eval, mut inn: Eval, seg: i64) -> Eval {
         let speed = self.speed;
-        let mut x = if -out.g < inn.g { out } else { inn };
-        for _ in 0..60 {
-            let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
-            let nt = if x.dg != 0.0 {
-                x.u - x.g / x.dg
+        let length = (out.u - inn.u).abs() * speed;
+        let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
+        // From an extremum (g' ≈ 0) the quadratic model's root; else Newton from the
+        // end nearer the root
+        let quadratic = if inn.ddg < 0.0 {
+            let d = (inn.dg * inn.dg - 2.0 * inn.g * inn.ddg).sqrt();
+            let step = if out.u > inn.u {
+                (-inn.dg - d) / inn.ddg
             } else {
-                f64::NAN
+                (-inn.dg + d) / inn.ddg
             };
-            let guess = if nt > l && nt < h {
+            inn.u + step
+        } else {
+            f64::NAN
+        };
+        let mut x = if -out.g < inn.g { out } else { inn };
+        let newton = |x: &Eval, l: f64, h: f64| {
+            let nt = x.u - x.g / x.dg;
+            if nt > l && nt < h {
                 nt
             } else {
-                0.5 * (out.u + inn.u)
-            };
+                0.5 * (l + h)
+            }
+        };
+        let mut guess = if quadratic > l && quadratic < h {
+            quadratic
+        } else {
+            newton(&x, l, h)
+        };
+        let mut converged = false;
+        for _ in 0..60 {
             let moved = (guess - x.u).abs() * speed;
             x = self.eval(guess, seg, Self::warm(&x));
-
             if x.g <= 0.0 {
                 out = x;
             } else {
                 inn = x;
             }
-            if x.g.abs() <= 1e-15 * self.m || moved < 1e-14 || (h - l) * speed < 1e-14 {
+            // a root within ε changes U by O(ε³) and the forces by O(ε²): Newton's next
+            // step below 1e-5 of the interval is left untaken
+            let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
+            let next = (x.g / x.dg).abs() * speed;
+            if x.g.abs() <= 1e-15 * self.m
+                || next < 1e-5 * length
+                || moved < 1e-7 * length
+                || (h - l) * speed < 1e-14
+            {
+                converged = true;
                 break;
             }
+            guess = newton(&x, l, h);
         }
-        // Newton may close in from outside: its last point is the root (its rounding
-        // outside adds nothing, g clamped to 0); else the bracket's inner end
-        let mut end = if x.g.abs() <= 1e-12 * self.m { x } else { inn };
+        // Newton may close in from outside: its last point is the root (g clamped to
+        // 0, the sliver it leaves is O(ε³)); unconverged, the bracket's inner end
+        let mut end = if converged { x } else { inn };
         end.g = end.g.max(0.0);
         end
     }
@@ -871,6 +1053,7 @@ impl Pass<'_, '_> {
                 last = *e;
             }
         }
+        comp.depth = comp.depth.max(interpolated_peak(&l, &evals, &r));
         for (e, &(_, w)) in evals.iter().zip(&nodes) {
             if e.g <= 0.0 {
                 continue;
@@ -929,49 +1112,51 @@ impl Pass<'_, '_> {
             }
         };
         let (s0, s1) = (slope(&e0, true), slope(&e1, false));
-        let inner = if s0 > 0.0 && s1 < 0.0 {
-            Some(self.extremum(e0, e1, seg, 1.0))
-        } else if s0 < 0.0 && s1 > 0.0 && e0.g > 0.0 && e1.g > 0.0 {
-            Some(self.extremum(e0, e1, seg, -1.0))
-        } else {
-            None
-        };
-        let peak = [Some(e0), inner, Some(e1)]
-            .into_iter()
-            .flatten()
-            .map(|e| e.g)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if peak <= 0.0 {
-            *open = false;
-            return;
+        // the intervals of the segment where g > 0 (g has at most one extremum inside:
+        // a maximum where g' falls through 0, a minimum where it rises)
+        let mut parts: [Option<(Eval, Eval)>; 2] = [None, None];
+        // a maximum inside where both ends are out: the overlap, if any, is around it
+        let top = (s0 > 0.0 && s1 < 0.0 && e0.g <= 0.0 && e1.g <= 0.0)
+            .then(|| self.extremum(e0, e1, seg, 1.0));
+        let peak = top.map_or(e0.g.max(e1.g), |t| t.g);
+        match (e0.g > 0.0, e1.g > 0.0) {
+            (true, true) => {
+                let low = (s0 < 0.0 && s1 > 0.0).then(|| self.extremum(e0, e1, seg, -1.0));
+                match low.filter(|m| m.g <= 0.0) {
+                    // a dip below zero: two overlaps
+                    Some(m) => {
+                        parts = [
+                            Some((e0, self.root(m, e0, seg))),
+                            Some((self.root(m, e1, seg), e1)),
+                        ]
+                    }
+                    None => parts[0] = Some((e0, e1)),
+                }
+            }
+            (true, false) => parts[0] = Some((e0, self.root(e1, e0, seg))),
+            (false, true) => parts[0] = Some((self.root(e0, e1, seg), e1)),
+            (false, false) => {
+                if let Some(top) = top.filter(|t| t.g > 0.0) {
+                    parts[0] = Some((self.root(e0, top, seg), self.root(e1, top, seg)));
+                }
+            }
         }
         let mut continuing = *open && e0.g > 0.0;
-        let knots: Vec<Eval> = [Some(e0), inner, Some(e1)].into_iter().flatten().collect();
-        for w in knots.windows(2) {
-            let (l, r) = (w[0], w[1]);
-            if r.u <= l.u || (l.g <= 0.0 && r.g <= 0.0) {
-                continue;
-            }
+        for (l, r) in parts.into_iter().flatten() {
             if !continuing {
                 comps.push(Component::default());
             }
             let comp = comps.last_mut().expect("pushed");
-            comp.depth = comp.depth.max(l.g).max(r.g);
-            let (l, r) = match (l.g > 0.0, r.g > 0.0) {
-                (true, true) => (l, r),
-                (false, true) => {
-                    let root = self.root(l, r, seg);
-                    self.root_slope(&root, comp);
-                    (root, r)
+            for end in [&l, &r] {
+                // a root of g, not the segment's end: it moves out as the patch deepens
+                if end.u != e0.u && end.u != e1.u {
+                    self.root_slope(end, comp);
                 }
-                _ => {
-                    let root = self.root(r, l, seg);
-                    self.root_slope(&root, comp);
-                    (l, root)
-                }
-            };
+            }
             self.integrate(l, r, seg, SPLITS, GRADE, comp);
-            // a minimum below zero ends this component; the rise starts the next
+            // the extremum that started it, if it was searched
+            comp.depth = comp.depth.max(peak.min(self.m));
+            // a dip below zero ends this component; the rise starts the next
             continuing = r.g > 0.0;
         }
         *open = e1.g > 0.0;

@@ -12,8 +12,8 @@ pub mod spanning;
 
 pub use matrix::{matrix_rigidity, FrameworkBar, MatrixRigidity};
 pub use network::{
-    analyse, analyse_frictional, analyse_matrix, min_contacts, needed_contacts, rattlers,
-    ContactBar, MatrixNetwork, NetworkRigidity, MIN_FRICTIONAL_CONTACTS,
+    analyse, analyse_contacts, analyse_frictional, analyse_matrix, min_contacts, needed_contacts,
+    rattlers, ContactBar, MatrixNetwork, NetworkRigidity, MIN_FRICTIONAL_CONTACTS,
 };
 pub use pebble::{pebble_game, PebbleGame};
 pub use spanning::wrapping;

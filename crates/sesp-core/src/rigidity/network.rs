@@ -1,18 +1,20 @@
-//! From a frictionless contact network to rigid clusters and spanning: the analysis
-//! that locates random loose packing.
+//! From a contact network to rigid clusters and spanning: the analysis that locates
+//! random loose packing.
 //!
-//! Each contact point is a bar (a pair touching at two points gives two bars). Bodies
-//! with fewer than [`min_contacts`] bars (3 for disks, 4 otherwise) are rattlers,
+//! Each contact counts as the constraints it imposes: one bar along its normal, or two
+//! for an extended contact (a face pressed on a face resists relative rotation too, and
+//! nested arcs resist sliding along the arc; [`crate::geometry::Patch::bars`]). Bodies
+//! held by fewer than [`min_contacts`] bars (3 for disks, 4 otherwise) are rattlers,
 //! removed iteratively since removing one may make its neighbours rattlers; the packing
-//! protocol's rattler counts use the same rule. All-disk networks
-//! play the (2, 3) game on the centres with one bar per touching pair (a frictionless
-//! disk's rotation is decoupled from its contacts); others the (3, 3) body-bar game
-//! (Tay's theorem). The largest cluster spans if it wraps the periodic box.
+//! protocol's rattler counts use the same rule. All-disk networks play the (2, 3) game
+//! on the centres with one bar per touching pair (a frictionless disk's rotation is
+//! decoupled from its contacts); others the (3, 3) body-bar game (Tay's theorem). The
+//! largest cluster spans if it wraps the periodic box.
 //!
-//! With friction (a sliding flag per contact) a contact that does not slide holds the
-//! relative motion at its point along the normal and the tangent: two bars; a sliding
-//! one only along the normal: one bar. Tangential forces couple a disk's rotation, so
-//! frictional disks are bodies like any other ((3, 3)), and a body with fewer than
+//! With friction (a sliding flag per contact) a contact that does not slide also holds
+//! the relative motion at its point along the tangent: one more bar; a sliding one
+//! only its normal bars. Tangential forces couple a disk's rotation, so frictional disks
+//! are bodies like any other ((3, 3)), and a body with fewer than
 //! [`MIN_FRICTIONAL_CONTACTS`] contacts is a rattler (one contact cannot balance it).
 
 use super::matrix::{matrix_rigidity, FrameworkBar, MatrixRigidity};
@@ -113,62 +115,84 @@ pub fn rattlers(need: &[u32], pairs: &[(u32, u32)]) -> Vec<bool> {
     out
 }
 
-/// One bar played: the contact it comes from and whether it is the contact's tangential
-/// (frictional) bar rather than its normal one.
-type Played = (usize, bool);
+/// Which of a contact's bars is played.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bar {
+    /// The (first) normal bar.
+    Normal,
+    /// An extended contact's second normal bar.
+    Second,
+    /// The tangential bar of a frictional contact that does not slide.
+    Tangential,
+}
+
+/// One bar played: the contact it comes from and which of its bars.
+type Played = (usize, Bar);
 
 /// The bars a network plays. Frictionless all-disk networks keep one contact per pair
 /// and are joints (returned `joints` true); then rattlers are removed (see the module
 /// docs). Returns (joints, rattler per body, bars played).
 fn select(
     disk: &[bool],
-    pairs: &[(u32, u32)],
+    contacts: &[ContactBar],
     sliding: Option<&[bool]>,
 ) -> Result<(bool, Vec<bool>, Vec<Played>)> {
     let n = disk.len();
-    if let Some(c) = pairs
+    if let Some(c) = contacts
         .iter()
-        .find(|c| c.0 as usize >= n || c.1 as usize >= n)
+        .find(|c| c.i as usize >= n || c.j as usize >= n)
     {
         return Err(crate::error::SespError::invalid(
             "contacts",
-            format!("({}, {})", c.0, c.1),
+            format!("({}, {})", c.i, c.j),
             format!("body indices below {n}"),
         ));
     }
     if let Some(s) = sliding {
-        if s.len() != pairs.len() {
+        if s.len() != contacts.len() {
             return Err(crate::error::SespError::invalid(
                 "sliding",
                 format!("{} flags", s.len()),
-                format!("one per contact ({})", pairs.len()),
+                format!("one per contact ({})", contacts.len()),
             ));
         }
     }
     let joints = sliding.is_none() && disk.iter().all(|&d| d);
-    let mut candidates: Vec<usize> = (0..pairs.len()).collect();
+    let mut candidates: Vec<usize> = (0..contacts.len()).collect();
     if joints {
         // one bar per touching pair, the first contact's
         let mut seen = std::collections::HashSet::new();
-        candidates.retain(|&c| seen.insert(pairs[c]));
+        candidates.retain(|&c| seen.insert((contacts[c].i, contacts[c].j)));
     }
     let need = needed_contacts(disk, sliding.is_some());
-    let listed: Vec<(u32, u32)> = candidates.iter().map(|&c| pairs[c]).collect();
-    let rattler = rattlers(&need, &listed);
-    candidates.retain(|&c| !rattler[pairs[c].0 as usize] && !rattler[pairs[c].1 as usize]);
+    // frictionless bodies are held by bars, frictional ones by contacts
+    let mut counted: Vec<(u32, u32)> = Vec::with_capacity(candidates.len());
+    for &c in &candidates {
+        let (i, j) = (contacts[c].i, contacts[c].j);
+        counted.push((i, j));
+        if sliding.is_none() && !joints && contacts[c].second.is_some() {
+            counted.push((i, j));
+        }
+    }
+    let rattler = rattlers(&need, &counted);
+    candidates.retain(|&c| !rattler[contacts[c].i as usize] && !rattler[contacts[c].j as usize]);
     let mut played = Vec::with_capacity(candidates.len());
     for c in candidates {
-        played.push((c, false));
+        played.push((c, Bar::Normal));
+        if !joints && contacts[c].second.is_some() {
+            played.push((c, Bar::Second));
+        }
         if sliding.is_some_and(|s| !s[c]) {
-            played.push((c, true));
+            played.push((c, Bar::Tangential));
         }
     }
     Ok((joints, rattler, played))
 }
 
 /// Rigid clusters of the bodies `disk` lists (true for a disk) touching at `contacts`
-/// (i, j, branch x_j − x_i), in contact order, frictionless. All-disk networks play the
-/// (2, 3) game with one bar per pair; rattlers follow [`min_contacts`] body by body.
+/// (i, j, branch x_j − x_i), one bar each, in contact order, frictionless. All-disk
+/// networks play the (2, 3) game with one bar per pair; rattlers follow
+/// [`min_contacts`] body by body.
 pub fn analyse(
     disk: &[bool],
     contacts: &[(u32, u32, [f64; 2])],
@@ -187,14 +211,28 @@ pub fn analyse_frictional(
     sliding: Option<&[bool]>,
     pbox: &PeriodicBox,
 ) -> Result<NetworkRigidity> {
+    let bars: Vec<ContactBar> = contacts
+        .iter()
+        .map(|&(i, j, branch)| ContactBar::point_like(i, j, branch))
+        .collect();
+    analyse_contacts(disk, &bars, sliding, pbox)
+}
+
+/// [`analyse_frictional`] on contacts that say how many bars they count as
+/// ([`ContactBar::second`]); their points and normals are not used by the game.
+pub fn analyse_contacts(
+    disk: &[bool],
+    contacts: &[ContactBar],
+    sliding: Option<&[bool]>,
+    pbox: &PeriodicBox,
+) -> Result<NetworkRigidity> {
     let n = disk.len();
-    let pairs: Vec<(u32, u32)> = contacts.iter().map(|c| (c.0, c.1)).collect();
-    let (joints, rattler, played) = select(disk, &pairs, sliding)?;
+    let (joints, rattler, played) = select(disk, contacts, sliding)?;
     let bars: Vec<[u32; 2]> = played
         .iter()
-        .map(|&(c, _)| [contacts[c].0, contacts[c].1])
+        .map(|&(c, _)| [contacts[c].i, contacts[c].j])
         .collect();
-    let branch: Vec<[f64; 2]> = played.iter().map(|&(c, _)| contacts[c].2).collect();
+    let branch: Vec<[f64; 2]> = played.iter().map(|&(c, _)| contacts[c].branch).collect();
     let (k, l) = if joints { (2, 3) } else { (3, 3) };
     let game = pebble_game(n, &bars, k, l)?;
     let wraps = wrapping(n, &bars, &branch, &game.bar_cluster, pbox)?;
@@ -220,11 +258,27 @@ pub struct ContactBar {
     pub point: [f64; 2],
     /// The contact normal (either sign).
     pub normal: [f64; 2],
+    /// An extended contact's second bar (point, normal): it then counts as two bars.
+    pub second: Option<([f64; 2], [f64; 2])>,
 }
 
-/// [`analyse`] by the rigidity matrix instead of the pebble game (see
-/// [`super::matrix`]): the same rattlers and bars, each bar along its contact normal at
-/// its contact point; disks as joints at their centres, bars along the branch vector.
+impl ContactBar {
+    /// A contact of one bar whose geometry is not needed (the pebble game).
+    pub fn point_like(i: u32, j: u32, branch: [f64; 2]) -> Self {
+        ContactBar {
+            i,
+            j,
+            branch,
+            point: [0.0; 2],
+            normal: [1.0, 0.0],
+            second: None,
+        }
+    }
+}
+
+/// [`analyse_contacts`] by the rigidity matrix instead of the pebble game (see
+/// [`super::matrix`]): the same rattlers and bars, each bar along its normal at its
+/// point; disks as joints at their centres, bars along the branch vector.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MatrixNetwork {
     /// Per body: removed as a rattler.
@@ -269,15 +323,18 @@ pub fn analyse_matrix(
             format!("one per body ({n})"),
         ));
     }
-    let pairs: Vec<(u32, u32)> = contacts.iter().map(|c| (c.i, c.j)).collect();
-    let (joints, rattler, played) = select(disk, &pairs, sliding)?;
+    let (joints, rattler, played) = select(disk, contacts, sliding)?;
     let mut fbars = Vec::with_capacity(played.len());
-    for &(k, tangential) in &played {
+    for &(k, bar) in &played {
         let c = &contacts[k];
-        let v = if joints { c.branch } else { c.normal };
+        let (point, normal) = match (bar, c.second) {
+            (Bar::Second, Some(second)) => second,
+            _ => (c.point, c.normal),
+        };
+        let v = if joints { c.branch } else { normal };
         let len = v[0].hypot(v[1]);
         let mut dir = [v[0] / len, v[1] / len];
-        if tangential {
+        if bar == Bar::Tangential {
             dir = [-dir[1], dir[0]];
         }
         let ci = centres[c.i as usize];
@@ -285,7 +342,7 @@ pub fn analyse_matrix(
             i: c.i,
             j: c.j,
             normal: dir,
-            arm: pbox.wrap([c.point[0] - ci[0], c.point[1] - ci[1]]),
+            arm: pbox.wrap([point[0] - ci[0], point[1] - ci[1]]),
             branch: c.branch,
         });
     }
@@ -344,6 +401,7 @@ mod tests {
                     branch: b,
                     point: [p[0] + b[0] / 2.0, p[1] + b[1] / 2.0],
                     normal: b,
+                    second: None,
                 }
             })
             .collect();
@@ -384,6 +442,7 @@ mod tests {
                     branch: b,
                     point: [a[0] + b[0] / 2.0, a[1] + b[1] / 2.0],
                     normal: b,
+                    second: None,
                 }
             })
             .collect();
