@@ -2,12 +2,13 @@
 //! (surface distance between −0.01 and 0, the depths of a packing near jamming) for
 //! n ∈ {0.5, 1, 2, 8}, ψ ∈ {0, π}, at the search tolerance `pack` uses (1e-3); the
 //! Hertz disk pair beside them. One element = one pair of placed shapes, every patch
-//! of it (search, integration, assembly).
+//! of it (search, integration, assembly); the point contacts of the depth peaks
+//! beside each, measured in the same run.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
-use sesp_core::geometry::{distance, patches, Pose, Shape};
+use sesp_core::geometry::{contacts, distance, patches, Pose, Shape};
 use std::f64::consts::PI;
 use std::hint::black_box;
 
@@ -44,11 +45,20 @@ fn bench_patch(c: &mut Criterion) {
     for (name, s) in &cases {
         let poses = shallow(s, 256, 1);
         g.throughput(Throughput::Elements(poses.len() as u64));
-        g.bench_with_input(BenchmarkId::from_parameter(name), &poses, |b, poses| {
+        g.bench_with_input(BenchmarkId::new("patches", name), &poses, |b, poses| {
             b.iter(|| {
                 poses
                     .iter()
                     .map(|p| patches(s, &origin, s, black_box(p), None).unwrap().len())
+                    .sum::<usize>()
+            })
+        });
+        // the point contacts of the peaks of the centre-line distance: the reference
+        g.bench_with_input(BenchmarkId::new("points", name), &poses, |b, poses| {
+            b.iter(|| {
+                poses
+                    .iter()
+                    .map(|p| contacts(s, &origin, s, black_box(p), None).unwrap().len())
                     .sum::<usize>()
             })
         });

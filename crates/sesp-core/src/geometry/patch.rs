@@ -419,6 +419,15 @@ const SPLITS: u32 = 4;
 /// frequency ~6 that the squared depth along a face is in θ.
 const PARAMETRIC_SPAN: f64 = 0.035;
 
+/// Halvings of the bracket around a change of the other line's nearest feature: the
+/// gap left, 2⁻²⁴ ≈ 6e-8 of a node spacing, is integrated by the trapezoid rule, an
+/// error of O(gap²) in U (the integrand is continuous across the change).
+const SWITCH_HALVINGS: u32 = 24;
+
+/// A Gauss interval is halved where its chord × the distance's bend exceeds this (a
+/// vertex of the other line closer than 4 chords, or a piece as sharply curved).
+const SHARP: f64 = 0.25;
+
 /// Halvings of a Gauss interval towards a nearby vertex of the other line.
 const GRADE: u32 = 10;
 
@@ -669,13 +678,17 @@ impl Line<'_> {
 // ---------------------------------------------------------------------------------
 // Integration along one line
 
-/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
-const GAUSS: [(f64, f64); 4] = [
+/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7; 3 points
+/// miss 2e-5 of the force of two n = 8 flanks pressed together, measured).
+const GAUSS: [(f64, f64); NODES] = [
     (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
     (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
     (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
     (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
 ];
+
+/// Gauss nodes per interval.
+const NODES: usize = 4;
 
 /// Depth and its derivatives at one parameter of the integrated line.
 #[derive(Debug, Clone, Copy)]
@@ -689,6 +702,10 @@ struct Eval {
     dg: f64,
     /// d²g/du².
     ddg: f64,
+    /// |∂²D/∂s²| across the other line's foot: how sharply the distance D bends
+    /// (1/D at a vertex, |κ / (1 − κ D)| on a piece of curvature κ); a Gauss interval
+    /// much longer than 1 / bend does not resolve it.
+    bend: f64,
 }
 
 /// A node's contribution: the two lines' points on its line of action, the unit vector
@@ -717,21 +734,19 @@ struct Component {
 /// The deepest g of an interval from its ends and Gauss nodes: a parabola through the
 /// deepest point and its neighbours where that is inside (its vertex, no deeper than
 /// the rise to it allows), else the deepest point.
-fn interpolated_peak(l: &Eval, nodes: &[Eval; 4], r: &Eval) -> f64 {
-    let pts: [(f64, f64); 6] = [
-        (l.u, l.g),
-        (nodes[0].u, nodes[0].g),
-        (nodes[1].u, nodes[1].g),
-        (nodes[2].u, nodes[2].g),
-        (nodes[3].u, nodes[3].g),
-        (r.u, r.g),
-    ];
+fn interpolated_peak(l: &Eval, nodes: &[Eval; NODES], r: &Eval) -> f64 {
+    let mut pts = [(0.0, 0.0); NODES + 2];
+    pts[0] = (l.u, l.g);
+    for (p, e) in pts[1..=NODES].iter_mut().zip(nodes) {
+        *p = (e.u, e.g);
+    }
+    pts[NODES + 1] = (r.u, r.g);
     let (k, &(_, gk)) = pts
         .iter()
         .enumerate()
         .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
-        .expect("six points");
-    if k == 0 || k == 5 {
+        .expect("nodes and ends");
+    if k == 0 || k == NODES + 1 {
         return gk;
     }
     let ((x0, y0), (x1, y1), (x2, y2)) = (pts[k - 1], pts[k], pts[k + 1]);
@@ -802,7 +817,7 @@ impl Pass<'_, '_> {
         let foot = foot.expect("a warm start or a candidate");
         let r = sub(jet.p, foot.jet.p);
         let dist = foot.dist;
-        let (dg, ddg) = if dist > 0.0 {
+        let (dg, ddg, bend) = if dist > 0.0 {
             let n = [r[0] / dist, r[1] / dist];
             let t = [-n[1], n[0]];
             let vt = dot(jet.d1, t);
@@ -816,9 +831,9 @@ impl Pass<'_, '_> {
                     -k / (1.0 - k * dist)
                 }
             };
-            (-dot(n, jet.d1), -(dot(n, jet.d2) + vt * vt * h))
+            (-dot(n, jet.d1), -(dot(n, jet.d2) + vt * vt * h), h.abs())
         } else {
-            (0.0, 0.0)
+            (0.0, 0.0, 0.0)
         };
         Eval {
             u,
@@ -827,6 +842,7 @@ impl Pass<'_, '_> {
             g: self.m - dist,
             dg,
             ddg,
+            bend,
         }
     }
 
@@ -860,8 +876,9 @@ impl Pass<'_, '_> {
     }
 
     /// The extremum of g on [a, b] where `sign` × g' is > 0 at a and < 0 at b (a
-    /// maximum for sign 1, a minimum for −1): safeguarded Newton on g' (a crossing of
-    /// the lines, where g' jumps, is found by bisection).
+    /// maximum for sign 1, a minimum for −1), or the first point found past zero
+    /// (g > 0 towards a maximum, g ≤ 0 towards a minimum): safeguarded Newton on g' (a
+    /// crossing of the lines, where g' jumps, is found by bisection).
     fn extremum(&self, mut a: Eval, mut b: Eval, seg: i64, sign: f64) -> Eval {
         let speed = self.speed;
         let newton = |e: &Eval| {
@@ -883,11 +900,20 @@ impl Pass<'_, '_> {
             } else {
                 b = x;
             }
+            // A point past zero is all the callers need: inside the overlap around a
+            // maximum (its roots are bracketed either side, g being unimodal on a
+            // segment), outside it at a minimum
+            if (sign > 0.0 && x.g > 0.0) || (sign < 0.0 && x.g <= 0.0) {
+                break;
+            }
             let width = (b.u - a.u) * speed;
             let nt = newton(&x);
             let inside = nt > a.u && nt < b.u;
             let step = (nt - x.u).abs() * speed;
-            if width < 1e-13 || x.dg == 0.0 || (inside && step < 1e-14) {
+            // Newton's own model of the extremum, converged: it stays on this side of 0
+            let model = x.g - 0.5 * x.dg * x.dg / x.ddg;
+            let settled = inside && step < 1e-8 && sign * model < -1e-12 * self.m;
+            if width < 1e-13 || x.dg == 0.0 || (inside && step < 1e-14) || settled {
                 break;
             }
             guess = if inside && step < 0.5 * width {
@@ -963,10 +989,10 @@ impl Pass<'_, '_> {
     }
 
     /// Where Y's nearest feature changes between a and b: the last evaluation with a's
-    /// feature and the first with another (bisection).
+    /// feature and the first with another (bisection to [`SWITCH_HALVINGS`]).
     fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
         let fa = a.foot.feature;
-        for _ in 0..45 {
+        for _ in 0..SWITCH_HALVINGS {
             let mid = 0.5 * (a.u + b.u);
             if !(mid > a.u && mid < b.u) {
                 break;
@@ -982,7 +1008,7 @@ impl Pass<'_, '_> {
     }
 
     /// Gauss nodes (u, du weight) on [l, r].
-    fn nodes_on(l: f64, r: f64) -> [(f64, f64); 4] {
+    fn nodes_on(l: f64, r: f64) -> [(f64, f64); NODES] {
         let (c, h) = (0.5 * (l + r), 0.5 * (r - l));
         GAUSS.map(|(x, w)| (c + h * x, h * w))
     }
@@ -1017,21 +1043,19 @@ impl Pass<'_, '_> {
             return;
         }
         let nodes = Self::nodes_on(l.u, r.u);
-        let mut evals = [l; 4];
+        let mut evals = [l; NODES];
         let mut prev = l;
         for (k, &(u, _)) in nodes.iter().enumerate() {
             evals[k] = self.eval(u, seg, Self::warm(&prev));
             prev = evals[k];
         }
-        // a vertex of Y closer than a few interval lengths makes the distance a sharp
-        // hyperbola here (deep overlaps, a line passing near the other's corner or end):
-        // halve until the Gauss nodes resolve it
+        // a vertex of Y closer than a few interval lengths, or a piece curved more
+        // sharply, makes the distance a sharp hyperbola here (deep overlaps, a line
+        // passing near the other's corner or end, a flat face against a squircle's
+        // corner): halve until the Gauss nodes resolve it
         if grade > 0 {
             let chord = super::norm(r.jet.p[0] - l.jet.p[0], r.jet.p[1] - l.jet.p[1]);
-            let sharp = evals
-                .iter()
-                .chain([&l, &r])
-                .any(|e| matches!(e.foot.feature, Feature::Vertex(_)) && e.foot.dist < 4.0 * chord);
+            let sharp = evals.iter().chain([&l, &r]).any(|e| e.bend * chord > SHARP);
             if sharp {
                 let mid = self.eval(0.5 * (l.u + r.u), seg, Self::warm(&l));
                 self.integrate(l, mid, seg, splits, grade - 1, comp);
@@ -1043,10 +1067,14 @@ impl Pass<'_, '_> {
             let mut last = l;
             for e in evals.iter().chain(std::iter::once(&r)) {
                 if e.foot.feature != last.foot.feature {
-                    // the integrand is kinked where the feature changes: split there
-                    // (the rounding-size gap between the two sides is left out)
+                    // the integrand is kinked where the feature changes: split there,
+                    // the gap between the two sides by the trapezoid rule (the
+                    // integrand is continuous across it: an error of O(gap²))
                     let (a, b) = self.switch(last, *e, seg);
                     self.integrate(l, a, seg, splits - 1, grade, comp);
+                    let half = 0.5 * (b.u - a.u);
+                    self.push_node(&a, half, seg, comp);
+                    self.push_node(&b, half, seg, comp);
                     self.integrate(b, r, seg, splits - 1, grade, comp);
                     return;
                 }
@@ -1055,31 +1083,36 @@ impl Pass<'_, '_> {
         }
         comp.depth = comp.depth.max(interpolated_peak(&l, &evals, &r));
         for (e, &(_, w)) in evals.iter().zip(&nodes) {
-            if e.g <= 0.0 {
-                continue;
-            }
-            let (xp, yp) = (e.jet.p, e.foot.jet.p);
-            let (a_point, b_point) = if self.x_is_a { (xp, yp) } else { (yp, xp) };
-            let d = sub(b_point, a_point);
-            let len = super::norm(d[0], d[1]);
-            if len == 0.0 {
-                continue;
-            }
-            comp.nodes.push(Node {
-                a_point,
-                b_point,
-                dir: [d[0] / len, d[1] / len],
-                depth: e.g,
-                weight: w * dot(e.jet.d1, e.jet.d1).sqrt() * self.weight,
-            });
-            let (sa, sb) = if self.x_is_a {
-                (seg, e.foot.seg)
-            } else {
-                (e.foot.seg, seg)
-            };
-            push_seg(&mut comp.segs_a, sa);
-            push_seg(&mut comp.segs_b, sb);
+            self.push_node(e, w, seg, comp);
         }
+    }
+
+    /// One quadrature node at `e` with parameter weight `w` (nothing where g ≤ 0).
+    fn push_node(&self, e: &Eval, w: f64, seg: i64, comp: &mut Component) {
+        if e.g <= 0.0 || w <= 0.0 {
+            return;
+        }
+        let (xp, yp) = (e.jet.p, e.foot.jet.p);
+        let (a_point, b_point) = if self.x_is_a { (xp, yp) } else { (yp, xp) };
+        let d = sub(b_point, a_point);
+        let len = super::norm(d[0], d[1]);
+        if len == 0.0 {
+            return;
+        }
+        comp.nodes.push(Node {
+            a_point,
+            b_point,
+            dir: [d[0] / len, d[1] / len],
+            depth: e.g,
+            weight: w * dot(e.jet.d1, e.jet.d1).sqrt() * self.weight,
+        });
+        let (sa, sb) = if self.x_is_a {
+            (seg, e.foot.seg)
+        } else {
+            (e.foot.seg, seg)
+        };
+        push_seg(&mut comp.segs_a, sa);
+        push_seg(&mut comp.segs_b, sb);
     }
 
     fn root_slope(&self, e: &Eval, comp: &mut Component) {
