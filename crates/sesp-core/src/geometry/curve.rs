@@ -30,6 +30,8 @@ pub struct Chart {
     closed: bool,
     /// The curve is the unit circle (n = m = 2, A = 1): r = 1 exactly, no powers.
     circle: bool,
+    /// The curve is straight between its corners (n = m = 1: |x|/A + |y| = 1).
+    straight: bool,
     /// Largest distance of the curve from its polyline (the sampling tolerance).
     pub chord_error: f64,
     /// Vertices at a corner or cusp of the curve ([`Chart::kink`]), increasing.
@@ -47,22 +49,27 @@ pub struct Jet {
     pub d2: [f64; 2],
 }
 
+/// The polar angle of a point, or its parametric angle θ (cos θ = sgn(x)|x/A|^(n/2),
+/// sin θ = sgn(y)|y|^(m/2)), in (−π, π].
+fn angle_of(curve: &Superellipse, parametric: bool, v: [f64; 2]) -> f64 {
+    let (cy, cx) = if parametric {
+        (
+            v[1].signum() * super::superellipse::pow(v[1].abs(), 0.5 * curve.m),
+            v[0].signum() * super::superellipse::pow((v[0] / curve.aspect).abs(), 0.5 * curve.n),
+        )
+    } else {
+        (v[1], v[0])
+    };
+    cy.atan2(cx)
+}
+
 impl Chart {
     /// The chart of `vertices` sampled from `curve` (vertices ordered by polar angle).
     pub fn new(curve: Superellipse, vertices: &[[f64; 2]], closed: bool, tol: f64) -> Self {
         let parametric = curve.n <= 1.0 && curve.m <= 1.0;
         let mut polar: Vec<f64> = Vec::with_capacity(vertices.len());
         for v in vertices {
-            // cos θ = sgn(x)|x/A|^(n/2), sin θ = sgn(y)|y|^(m/2)
-            let (cy, cx) = if parametric {
-                (
-                    v[1].signum() * v[1].abs().powf(0.5 * curve.m),
-                    v[0].signum() * (v[0] / curve.aspect).abs().powf(0.5 * curve.n),
-                )
-            } else {
-                (v[1], v[0])
-            };
-            let mut a = cy.atan2(cx);
+            let mut a = angle_of(&curve, parametric, *v);
             if let Some(&prev) = polar.last() {
                 while a < prev - 1e-12 {
                     a += TAU;
@@ -74,6 +81,7 @@ impl Chart {
         }
         let mut chart = Chart {
             circle: curve.n == 2.0 && curve.m == 2.0 && curve.aspect == 1.0,
+            straight: curve.n == 1.0 && curve.m == 1.0,
             curve,
             parametric,
             polar,
@@ -242,6 +250,19 @@ impl Chart {
     #[inline]
     pub fn is_circle(&self) -> bool {
         self.circle
+    }
+
+    /// Whether the curve is straight between its corners (n = m = 1), so that the nearest
+    /// point of a piece is that of the chord between the piece's ends.
+    #[inline]
+    pub fn is_straight(&self) -> bool {
+        self.straight
+    }
+
+    /// The parameter of a point of the curve, in (−π, π] (the inverse of the chart's
+    /// map).
+    pub fn parameter_of(&self, v: [f64; 2]) -> f64 {
+        angle_of(&self.curve, self.parametric, v)
     }
 
     /// Whether the parameter is the parametric angle θ rather than the polar angle.

@@ -464,6 +464,11 @@ impl Line<'_> {
         if self.chart.is_some_and(|c| c.is_circle()) {
             return self.project_circle(p, seg, t0, piece, plo, phi);
         }
+        if let (Some(chart), Some((lo, hi))) = (self.chart, piece.bounds) {
+            if chart.is_straight() {
+                return self.project_straight(p, seg, chart, piece, (lo, hi), (plo, phi));
+            }
+        }
         // steps of at most a quarter of a window of segments around the start
         let cap =
             0.25 * (self.vparam(seg + 1 + WINDOW).min(phi) - self.vparam(seg - WINDOW).max(plo));
@@ -602,6 +607,74 @@ impl Line<'_> {
             seg,
             jet,
             dist,
+            feature,
+        }
+    }
+
+    /// The polyline's vertex k (unwrapped), placed: a point of the curve itself.
+    fn placed_vertex(&self, k: i64) -> [f64; 2] {
+        let v = if self.closed {
+            self.shape.segments()[k.rem_euclid(self.nseg) as usize][0]
+        } else if k >= self.nseg {
+            self.shape.segments()[(self.nseg - 1) as usize][1]
+        } else {
+            self.shape.segments()[k.max(0) as usize][0]
+        };
+        let q = self.place(v);
+        [q[0] + self.shift[0], q[1] + self.shift[1]]
+    }
+
+    /// [`Line::project_piece`] on a straight piece (n = m = 1 between corners): the
+    /// nearest point of the chord between the piece's end vertices, which is the piece
+    /// itself, its parameter from the chart's inverse map. No Newton, no jets.
+    fn project_straight(
+        &self,
+        p: [f64; 2],
+        seg: i64,
+        chart: &Chart,
+        piece: Piece,
+        (lo, hi): (i64, i64),
+        (plo, phi): (f64, f64),
+    ) -> Foot {
+        let (q0, q1) = (self.placed_vertex(lo), self.placed_vertex(hi));
+        let d = sub(q1, q0);
+        let l2 = dot(d, d);
+        let u = if l2 > 0.0 {
+            dot(sub(p, q0), d) / l2
+        } else {
+            0.0
+        };
+        let (t, point, feature) = if u <= 0.0 {
+            (plo, q0, Feature::Vertex(self.wrap_vertex(lo)))
+        } else if u >= 1.0 {
+            (phi, q1, Feature::Vertex(self.wrap_vertex(hi)))
+        } else {
+            let point = [q0[0] + u * d[0], q0[1] + u * d[1]];
+            // the foot's parameter in the body frame, unwrapped into the piece
+            let r = sub(point, self.shift);
+            let local = [
+                self.rot[0] * r[0] + self.rot[1] * r[1],
+                -self.rot[1] * r[0] + self.rot[0] * r[1],
+            ];
+            let raw = chart.parameter_of(local);
+            let mid = 0.5 * (plo + phi);
+            let turns = ((mid - raw) / std::f64::consts::TAU).round();
+            let t = (raw + turns * std::f64::consts::TAU).clamp(plo, phi);
+            let side = cross(d, sub(p, point)) >= 0.0;
+            (t, point, Feature::Piece(self.piece_id(piece), side))
+        };
+        // the chord's direction stands for the tangent (only its direction is read:
+        // the side, and a curvature of 0)
+        let jet = Jet {
+            p: point,
+            d1: d,
+            d2: [0.0, 0.0],
+        };
+        Foot {
+            t,
+            seg: self.seg_of(t, seg),
+            jet,
+            dist: super::norm(p[0] - point[0], p[1] - point[1]),
             feature,
         }
     }
