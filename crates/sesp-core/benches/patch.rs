@@ -32,6 +32,17 @@ fn shallow(a: &Shape, count: usize, seed: u64) -> Vec<Pose> {
     out
 }
 
+/// Contacts of a placed pair under one law.
+type Count = fn(&Shape, &Pose, &Pose) -> usize;
+
+fn count_patches(s: &Shape, origin: &Pose, p: &Pose) -> usize {
+    patches(s, origin, s, p, None).unwrap().len()
+}
+
+fn count_points(s: &Shape, origin: &Pose, p: &Pose) -> usize {
+    contacts(s, origin, s, p, None).unwrap().len()
+}
+
 fn bench_patch(c: &mut Criterion) {
     let mut g = c.benchmark_group("patch");
     let origin = Pose::default();
@@ -45,23 +56,18 @@ fn bench_patch(c: &mut Criterion) {
     for (name, s) in &cases {
         let poses = shallow(s, 256, 1);
         g.throughput(Throughput::Elements(poses.len() as u64));
-        g.bench_with_input(BenchmarkId::new("patches", name), &poses, |b, poses| {
-            b.iter(|| {
-                poses
-                    .iter()
-                    .map(|p| patches(s, &origin, s, black_box(p), None).unwrap().len())
-                    .sum::<usize>()
-            })
-        });
         // the point contacts of the peaks of the centre-line distance: the reference
-        g.bench_with_input(BenchmarkId::new("points", name), &poses, |b, poses| {
-            b.iter(|| {
-                poses
-                    .iter()
-                    .map(|p| contacts(s, &origin, s, black_box(p), None).unwrap().len())
-                    .sum::<usize>()
-            })
-        });
+        let laws: [(&str, Count); 2] = [("patches", count_patches), ("points", count_points)];
+        for (law, count) in laws {
+            g.bench_with_input(BenchmarkId::new(law, name), &poses, |b, poses| {
+                b.iter(|| {
+                    poses
+                        .iter()
+                        .map(|p| count(s, &origin, black_box(p)))
+                        .sum::<usize>()
+                })
+            });
+        }
     }
     g.finish();
 }
