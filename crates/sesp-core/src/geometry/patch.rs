@@ -415,9 +415,11 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 const SPLITS: u32 = 4;
 
 /// Longest parameter range of one Gauss interval on a parametric-angle chart (n ≤ 1):
-/// 4-point Gauss is then exact to ~1e-13 for the trigonometric polynomials of
-/// frequency ~6 that the squared depth along a face is in θ.
-const PARAMETRIC_SPAN: f64 = 0.035;
+/// 4-point Gauss is then exact to ~1e-11 for the trigonometric polynomials of
+/// frequency ~6 that the squared depth along a face is in θ. At the search tolerance
+/// 1e-3 an n = 1 segment spans 0.098 rad, so it is one interval (0.035 split it in
+/// three: n = 1 pairs 5–12 % slower, forces the same to the gradient test's 1e-5).
+const PARAMETRIC_SPAN: f64 = 0.1;
 
 /// Halvings of the bracket around a change of the other line's nearest feature: the
 /// gap left, 2⁻²⁴ ≈ 6e-8 of a node spacing, is integrated by the trapezoid rule, an
