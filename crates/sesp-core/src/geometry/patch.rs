@@ -1317,11 +1317,13 @@ fn integrate_pair(
         let mut open = false;
         let mut last: Option<i64> = None;
         let mut k = 0;
+        // the pieces of Y among the current segment's candidates (one buffer for all)
+        let mut seen: Vec<u32> = Vec::new();
         while k < list.len() {
             let seg = list[k].0;
             let mut end = k;
             pass.cands.clear();
-            let mut seen: Vec<u32> = Vec::new();
+            seen.clear();
             while end < list.len() && list[end].0 == seg {
                 let id = y.piece_id(y.piece(list[end].1));
                 if !seen.contains(&id) {
