@@ -1,12 +1,14 @@
 //! The bisection keeps a trial found crossing by an increment of at most 2 × precision;
 //! when the probe half-way to it does not cross, that trial is the transition's state
 //! (its row, its frame) instead of the same φ relaxed again from the probe, and a run
-//! stopped while it is kept resumes to the uninterrupted run.
+//! stopped while it is kept resumes to the uninterrupted run. Where the first jammed
+//! trial is already past `rcp_overlap` (stiff contacts jam within one step), the onset
+//! is bisected finer than `precision` and found at rest, at or below RCP.
 
 mod common;
 
 use common::timeless;
-use sesp_core::dynamics::{resume, start, PackSpec, Packing};
+use sesp_core::dynamics::{resume, start, PackSpec, Packing, ONSET_REFINEMENT};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 use sesp_core::sampling::streams::Unwatched;
 
@@ -85,4 +87,40 @@ fn a_run_stopped_while_a_crossing_is_kept_resumes_exactly() {
         .unwrap();
         assert_eq!(timeless(done), timeless(full.clone()));
     }
+}
+
+/// Without the finer bisection this run loses its onset: its first jammed trial is
+/// already deeper than the RCP overlap.
+#[test]
+fn an_onset_within_a_step_of_rcp_is_still_found() {
+    // 30 bidisperse disks; an RCP overlap so small that a state one `precision` past
+    // jamming (overlaps ~ 0.5 × 1e-3 / 0.84 of a diameter) is already too deep
+    let (shapes, species, poses, pbox) = common::disks(15, 0.5, 1);
+    let mut spec = common::spec();
+    spec.phi_step = 0.04;
+    spec.frame_every = 0.0;
+    spec.rcp_overlap = 1e-4;
+    let first = start(&shapes, &species, poses, pbox, &spec).unwrap();
+    let run = resume(&shapes, &species, first, &spec, &mut Unwatched, &mut |_| {
+        true
+    })
+    .unwrap();
+    let onset = run.onset.as_ref().expect("the onset is found");
+    let rcp = run.rcp.as_ref().expect("RCP is found");
+    assert!(
+        onset.phi <= rcp.phi,
+        "onset {} above RCP {}",
+        onset.phi,
+        rcp.phi
+    );
+    let row = run.rows.iter().find(|r| r.phi == onset.phi).unwrap();
+    assert!(row.converged && row.jammed && row.max_overlap <= spec.rcp_overlap);
+    // found by a step finer than `precision` (and no finer than the refinement allows)
+    let steps: Vec<f64> = run.rows.windows(2).map(|w| w[1].phi - w[0].phi).collect();
+    let finest = steps.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(finest < spec.precision, "finest step {finest}");
+    assert!(
+        finest >= spec.precision / ONSET_REFINEMENT - 1e-12,
+        "finest step {finest}"
+    );
 }

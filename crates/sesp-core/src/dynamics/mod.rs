@@ -14,5 +14,6 @@ pub use forces::{elastic, Forces, PairContact, PairList, System};
 pub use friction::Spring;
 pub use pack::{
     finished, pack, rattlers, resume, start, Crossing, Frame, PackSpec, Packing, Row, Until,
+    ONSET_REFINEMENT,
 };
 pub use relax::{relax, relax_from, RelaxOutcome, RelaxSpec, Relaxer, MAX_FRICTION};

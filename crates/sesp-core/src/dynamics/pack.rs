@@ -23,7 +23,9 @@
 //!   the state is then unjammed by that criterion, and chasing its last overlaps to
 //!   zero is the slowest part of an unjammed relaxation;
 //! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
-//!   thinnest particle thickness; beyond it contacts are aphysical.
+//!   thinnest particle thickness; beyond it contacts are aphysical. Where the first
+//!   jammed trial is already that deep (stiff faces), the onset is bisected
+//!   [`ONSET_REFINEMENT`] times finer than `precision` before RCP is settled.
 
 use super::forces::{disk_flags, PairContact, System};
 use super::friction::Spring;
@@ -33,6 +35,11 @@ use crate::geometry::{PeriodicBox, Pose, Shape, ShapeKind};
 use crate::sampling::streams::Monitor;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// How much finer than `precision` the onset is bisected when the first jammed trial
+/// is already past `rcp_overlap` (six more halvings): 32 n = 8 rings (t = 0.1) jam at
+/// φ ≈ 0.152, where one step of 1e-3 presses their faces 5 % of the thickness deep.
+pub const ONSET_REFINEMENT: f64 = 64.0;
 
 /// The transition after which a compression run stops: the later ones (and the
 /// compression past the first) cost time a study of the earlier one does not need.
@@ -614,7 +621,15 @@ pub fn resume(
                 p.rejected_steps += old.row.steps;
             }
         }
-        if crossing && p.step > spec.precision {
+        // A first jammed state already too deep (stiff faces jam within one step of
+        // `precision`): the onset is bisected finer, so that it is found at rest
+        // before RCP where that is possible at all
+        let finest = if jamming && too_deep {
+            spec.precision / ONSET_REFINEMENT
+        } else {
+            spec.precision
+        };
+        if crossing && p.step > finest {
             p.bracket = target;
             if p.step <= 2.0 * spec.precision {
                 p.top = Some(Crossing {
