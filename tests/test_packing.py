@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -68,10 +69,13 @@ print(sesp.num_threads(), t.hash_rows().sum(), repr(run.frames["last"].poses.sum
 """
 
 
-def test_lbfgs_warns_on_flat_faces_and_cusps():
+def test_lbfgs_relaxes_flat_faces_and_cusps_to_rest():
+    """On the C¹ contact law L-BFGS needs no warning for faces and cusps: every state
+    it accepts is at rest, none stalled (on point contacts their energy was kinked)."""
     for n in (0.5, 8):
-        with pytest.warns(UserWarning, match="lbfgs"):
-            sesp.pack(
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            run = sesp.pack(
                 sesp.Shape.sesp(n, math.pi, 0.2),
                 16,
                 relaxer="lbfgs",
@@ -79,6 +83,8 @@ def test_lbfgs_warns_on_flat_faces_and_cusps():
                 rigidity=False,
                 progress=False,
             )
+        t = run.table
+        assert t.height > 0 and t["converged"].all() and not t["stalled"].any(), n
 
 
 def test_lbfgs_same_run_on_one_and_two_threads():

@@ -368,14 +368,6 @@ def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_s
     return start
 
 
-def _smooth(shape) -> bool:
-    """Whether L-BFGS is measured to work on the shape: disks and n = m = 2 arcs."""
-    p = shape.params
-    return p["kind"] == "disk" or (
-        p["kind"] == "sesp" and p["n"] == 2 and p["m"] == 2 and p["aspect"] == 1
-    )
-
-
 def pack(
     shapes,
     counts,
@@ -419,10 +411,9 @@ def pack(
             slower on one of them, docs/benchmarks.md),
             ``"overdamped"`` (velocity ∝ force; the energy never rises) or ``"lbfgs"``
             (quasi-Newton on the elastic energy, frictionless only; FIRE takes over
-            where the energy jumps. On smooth shapes, disks and n = 2 arcs, it is
-            1.5-4x faster than ``"fire"`` with onsets of the same mean; on every other n
-            measured (0.5, 4, 8) it is slower or jams early, e.g. n = 8 onsets 0.400,
-            0.408 against 0.437, 0.422, and ``pack`` warns. docs/benchmarks.md).
+            where the energy jumps. On the contact law's C¹ energy it was the fastest
+            to rest on every shape measured: 32 bodies of n = 0.5, 1, 2, 4 and 8,
+            2-3x faster than ``"fire"`` where both were run, docs/benchmarks.md).
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -528,14 +519,6 @@ def pack(
             f"relaxer = 'lbfgs' with friction = {friction!r}: L-BFGS minimises an energy, "
             "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
-        )
-    if relaxer == "lbfgs" and not all(_smooth(s) for s in shapes):
-        warnings.warn(
-            "relaxer = 'lbfgs' is measured to work on disks and circular arcs (n = 2) only: "
-            "for n = 0.5, 4 and 8 it was slower or led into kinked states that stall and "
-            "count as jammed early (docs/benchmarks.md); 'fire' is the safe choice",
-            UserWarning,
-            stacklevel=2,
         )
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
