@@ -323,6 +323,23 @@ impl<'a> Line<'a> {
         ]
     }
 
+    /// A point of the body frame, placed (rotated, then shifted).
+    #[inline]
+    fn locate(&self, v: [f64; 2]) -> [f64; 2] {
+        let q = self.place(v);
+        [q[0] + self.shift[0], q[1] + self.shift[1]]
+    }
+
+    /// A placed point, back in the body frame (the inverse of [`Line::locate`]).
+    #[inline]
+    fn to_body(&self, p: [f64; 2]) -> [f64; 2] {
+        let d = sub(p, self.shift);
+        [
+            self.rot[0] * d[0] + self.rot[1] * d[1],
+            -self.rot[1] * d[0] + self.rot[0] * d[1],
+        ]
+    }
+
     /// The placed point and derivatives at parameter t (of segment `seg` for polylines).
     #[inline]
     fn jet(&self, t: f64, seg: i64) -> Jet {
@@ -343,9 +360,8 @@ impl<'a> Line<'a> {
                 }
             }
         };
-        let p = self.place(j.p);
         Jet {
-            p: [p[0] + self.shift[0], p[1] + self.shift[1]],
+            p: self.locate(j.p),
             d1: self.place(j.d1),
             d2: self.place(j.d2),
         }
@@ -354,9 +370,8 @@ impl<'a> Line<'a> {
     /// The placed jet of the unit circle at the angle whose (sin, cos) is given.
     #[inline]
     fn circle_jet(&self, s: f64, c: f64) -> Jet {
-        let p = self.place([c, s]);
         Jet {
-            p: [p[0] + self.shift[0], p[1] + self.shift[1]],
+            p: self.locate([c, s]),
             d1: self.place([-s, c]),
             d2: self.place([-c, -s]),
         }
@@ -567,11 +582,7 @@ impl Line<'_> {
         phi: f64,
     ) -> Foot {
         // P in the body frame, relative to the circle's centre
-        let d = sub(p, self.shift);
-        let local = [
-            self.rot[0] * d[0] + self.rot[1] * d[1],
-            -self.rot[1] * d[0] + self.rot[0] * d[1],
-        ];
+        let local = self.to_body(p);
         let raw = local[1].atan2(local[0]);
         let turns = ((t0 - raw) / std::f64::consts::TAU).round();
         let free = raw + turns * std::f64::consts::TAU;
@@ -622,8 +633,7 @@ impl Line<'_> {
         } else {
             self.shape.segments()[k.max(0) as usize][0]
         };
-        let q = self.place(v);
-        [q[0] + self.shift[0], q[1] + self.shift[1]]
+        self.locate(v)
     }
 
     /// [`Line::project_piece`] on a straight piece (n = m = 1 between corners): the
@@ -653,12 +663,7 @@ impl Line<'_> {
         } else {
             let point = [q0[0] + u * d[0], q0[1] + u * d[1]];
             // the foot's parameter in the body frame, unwrapped into the piece
-            let r = sub(point, self.shift);
-            let local = [
-                self.rot[0] * r[0] + self.rot[1] * r[1],
-                -self.rot[1] * r[0] + self.rot[0] * r[1],
-            ];
-            let raw = chart.parameter_of(local);
+            let raw = chart.parameter_of(self.to_body(point));
             let mid = 0.5 * (plo + phi);
             let turns = ((mid - raw) / std::f64::consts::TAU).round();
             let t = (raw + turns * std::f64::consts::TAU).clamp(plo, phi);
@@ -691,11 +696,7 @@ impl Line<'_> {
             k.clamp(0, self.nseg - 1)
         } as usize;
         let [v0, v1] = self.shape.segments()[w];
-        let place = |v: [f64; 2]| {
-            let q = self.place(v);
-            [q[0] + self.shift[0], q[1] + self.shift[1]]
-        };
-        let (q0, q1) = (place(v0), place(v1));
+        let (q0, q1) = (self.locate(v0), self.locate(v1));
         let d = sub(q1, q0);
         let l2 = dot(d, d);
         let u = if l2 > 0.0 {
