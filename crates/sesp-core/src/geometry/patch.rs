@@ -545,8 +545,6 @@ impl Line<'_> {
                 break;
             }
         }
-        let seg = self.seg_of(t, seg);
-        let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
         // At a corner or cusp the parametric speed vanishes, and Newton stops where its
         // steps no longer move the point, short of the end in the parameter: a foot
         // within rounding of an end's point is the end's
@@ -556,16 +554,34 @@ impl Line<'_> {
                 super::norm(q[0] - jet.p[0], q[1] - jet.p[1]) <= 1e-13 * size
             }
         };
-        let feature = match piece.bounds {
-            Some((lo, _)) if t <= plo || at(plo, lo) => Feature::Vertex(self.wrap_vertex(lo)),
-            Some((_, hi)) if t >= phi || at(phi, hi - 1) => Feature::Vertex(self.wrap_vertex(hi)),
+        let ends = match piece.bounds {
+            Some((lo, hi)) => (t <= plo || at(plo, lo), t >= phi || at(phi, hi - 1)),
+            None => (false, false),
+        };
+        self.foot(p, t, seg, jet, piece, ends)
+    }
+
+    /// The foot at parameter t (point and derivatives `jet`) of the piece: the piece's
+    /// lower or upper end vertex where `ends` says it is at one, else inside the piece.
+    fn foot(
+        &self,
+        p: [f64; 2],
+        t: f64,
+        seg: i64,
+        jet: Jet,
+        piece: Piece,
+        ends: (bool, bool),
+    ) -> Foot {
+        let feature = match (piece.bounds, ends) {
+            (Some((lo, _)), (true, _)) => Feature::Vertex(self.wrap_vertex(lo)),
+            (Some((_, hi)), (_, true)) => Feature::Vertex(self.wrap_vertex(hi)),
             _ => Feature::Piece(self.piece_id(piece), cross(jet.d1, sub(p, jet.p)) >= 0.0),
         };
         Foot {
             t,
-            seg,
+            seg: self.seg_of(t, seg),
             jet,
-            dist,
+            dist: super::norm(jet.p[0] - p[0], jet.p[1] - p[1]),
             feature,
         }
     }
@@ -608,20 +624,7 @@ impl Line<'_> {
         } else {
             self.jet(t, seg)
         };
-        let seg = self.seg_of(t, seg);
-        let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
-        let feature = match piece.bounds {
-            Some((lo, _)) if t <= plo => Feature::Vertex(self.wrap_vertex(lo)),
-            Some((_, hi)) if t >= phi => Feature::Vertex(self.wrap_vertex(hi)),
-            _ => Feature::Piece(self.piece_id(piece), cross(jet.d1, sub(p, jet.p)) >= 0.0),
-        };
-        Foot {
-            t,
-            seg,
-            jet,
-            dist,
-            feature,
-        }
+        self.foot(p, t, seg, jet, piece, (t <= plo, t >= phi))
     }
 
     /// The polyline's vertex k (unwrapped), placed: a point of the curve itself.
