@@ -31,6 +31,18 @@ def test_bidisperse_disks_jam_at_084_with_z_4(relaxer):
     assert run.table["converged"].all()
 
 
+def test_auto_relaxer_is_lbfgs_without_friction_and_fire_with_it():
+    """The default relaxer minimises the energy where there is one (frictionless) and
+    runs FIRE where tangential springs make the forces non-conservative; the run records
+    the one that ran."""
+    plain = sesp.pack(DISKS, [8, 8], seed=1, progress=False, until="onset")
+    assert plain.parameters["relaxer"] == "lbfgs"
+    rough = sesp.pack(DISKS, [8, 8], seed=1, progress=False, until="onset", friction=0.5)
+    assert rough.parameters["relaxer"] == "fire"
+    same = sesp.pack(DISKS, [8, 8], seed=1, progress=False, until="onset", relaxer="lbfgs")
+    assert same.table.drop("seconds").equals(plain.table.drop("seconds"), null_equal=True)
+
+
 def test_small_disk_packing_and_table():
     run = sesp.pack(DISKS, [16, 16], seed=1, progress=False)
     t = run.table

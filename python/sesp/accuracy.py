@@ -141,8 +141,9 @@ PACK_REFERENCE = {
 }
 #: the preset keys that act on a packing
 PACK_PRESET_KEYS = ("phi_step", "precision", "tolerance", "search_tolerance", "dt_factor")
-#: the presets' converged reference keeps FIRE (overdamped costs ~30-65x)
-PRESET_REFERENCE = PACK_REFERENCE | {"relaxer": "fire"}
+#: the presets' converged reference keeps their own (the default) relaxer: overdamped
+#: costs ~30-65x
+PRESET_REFERENCE = PACK_REFERENCE | {"relaxer": PACK_DEFAULTS["relaxer"]}
 
 
 def _row(quantity, knob, value, error, stderr, seconds, case, reference=False):

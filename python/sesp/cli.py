@@ -354,7 +354,12 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--phi-start", type=float, default=0.1)
     k.add_argument("--phi-step", type=float, default=0.02)
     k.add_argument("--precision", type=float, default=1e-3)
-    k.add_argument("--relaxer", choices=RELAXERS, default="fire")
+    k.add_argument(
+        "--relaxer",
+        choices=RELAXERS,
+        default="auto",
+        help="auto: lbfgs without friction, fire with it",
+    )
     k.add_argument(
         "--rigidity",
         choices=["pebble", "matrix", "none"],

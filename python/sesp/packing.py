@@ -44,7 +44,7 @@ from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 from .shape import Shape
 
-RELAXERS = ("fire", "fire-mass", "overdamped", "lbfgs")
+RELAXERS = ("auto", "fire", "fire-mass", "overdamped", "lbfgs")
 #: the transitions a run can stop after, in the order the compression meets them
 UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
@@ -377,7 +377,7 @@ def pack(
     precision: float = 1e-3,
     stiffness: float = 1.0,
     tolerance: float = 1e-4,
-    relaxer: str = "fire",
+    relaxer: str = "auto",
     max_steps: int = 200_000,
     rcp_overlap: float = 0.05,
     onset_pressure: float = 1e-7,
@@ -404,16 +404,16 @@ def pack(
         stiffness: Hertz k (F = k δ^{3/2}).
         tolerance: rest when every body's net force (and torque / bounding radius) is
             below this times the mean contact force.
-        relaxer: ``"fire"`` (default: measured 2-3x faster to rest than overdamped),
+        relaxer: ``"auto"`` (default): ``"lbfgs"`` without friction, ``"fire"`` with it;
+            ``"lbfgs"`` (quasi-Newton on the elastic energy, frictionless only; FIRE
+            takes over where the energy jumps. On the contact law's C¹ energy it was the
+            fastest to rest on every shape measured, 2x faster than ``"fire"`` on
+            semicircles, and FIRE had not relaxed n = 1, ψ = π in 6 CPU-minutes),
+            ``"fire"`` (inertial, measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
-            whose time step is stable by construction; on average 1.3x faster than
-            ``"fire"`` over three seeds of 256 disks and of 100 semicircles, though
-            slower on one of them, docs/benchmarks.md),
-            ``"overdamped"`` (velocity ∝ force; the energy never rises) or ``"lbfgs"``
-            (quasi-Newton on the elastic energy, frictionless only; FIRE takes over
-            where the energy jumps. On the contact law's C¹ energy it was the fastest
-            to rest on every shape measured: 32 bodies of n = 0.5, 1, 2, 4 and 8,
-            2-3x faster than ``"fire"`` where both were run, docs/benchmarks.md).
+            whose time step is stable by construction) or ``"overdamped"`` (velocity ∝
+            force; the energy never rises). Measurements in docs/benchmarks.md; the
+            run's ``parameters["relaxer"]`` names the one that ran.
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -490,7 +490,7 @@ def pack(
             f"{STIFFNESS[1]:g} (the protocol does not depend on k: rest, onset and time "
             "step are relative to it; beyond, forces and energies overflow or underflow)"
         )
-    if relaxer not in RELAXERS:
+    if not isinstance(relaxer, str) or relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
     stall = _convert.count("stall_window", stall_window, minimum=0)
@@ -520,6 +520,7 @@ def pack(
             "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
         )
+    relaxer = _sesp.relaxer_for(relaxer, friction)
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
         if not 0 < frame_every < 1:

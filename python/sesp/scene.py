@@ -142,8 +142,9 @@ class Scene:
             ``target_fraction`` or 0.1).
         target_fraction: a dispersion stops at this packing fraction (None: saturation).
         stiffness: Hertz k of a packing's contacts.
-        relaxer: ``"fire"``, ``"fire-mass"``, ``"overdamped"`` or ``"lbfgs"`` (the damping of the
-            packing dynamics; see :func:`sesp.pack`).
+        relaxer: ``"auto"`` (default: ``"lbfgs"`` without friction, ``"fire"`` with it),
+            ``"fire"``, ``"fire-mass"``, ``"overdamped"`` or ``"lbfgs"`` (how a packing's
+            states are relaxed; see :func:`sesp.pack`).
         friction: Coulomb μ of a packing's contacts (0: frictionless, and no tangential
             state exists; > 0: a capped tangential spring per contact, and rigidity
             counts the contacts that hold as two bars).
@@ -163,7 +164,7 @@ class Scene:
     box: float | None = None
     target_fraction: float | None = None
     stiffness: float = 1.0
-    relaxer: str = "fire"
+    relaxer: str = "auto"
     friction: float = 0.0
     rotation: bool = True
     preset: str = "default"

@@ -344,6 +344,23 @@ fn distance_many<'py>(
     pair_query(py, a, &poses_a, b, &poses_b, r#box, geometry::distance_many)
 }
 
+/// A query of two shapes at poses (x, y, angle), in a periodic box or none, run with
+/// the GIL released.
+fn placed_pair<T: Send>(
+    py: Python<'_>,
+    (a, pose_a): (&PyShape, (f64, f64, f64)),
+    (b, pose_b): (&PyShape, (f64, f64, f64)),
+    r#box: Option<(f64, f64)>,
+    query: impl FnOnce(&Shape, &Pose, &Shape, &Pose, Option<&PeriodicBox>) -> Result<T, SespError>
+        + Send,
+) -> PyResult<T> {
+    let bx = pbox(py, r#box)?;
+    let pa = Pose::new(pose_a.0, pose_a.1, pose_a.2);
+    let pb = Pose::new(pose_b.0, pose_b.1, pose_b.2);
+    let (sa, sb) = (a.inner.clone(), b.inner.clone());
+    guarded(py, move || query(&sa, &pa, &sb, &pb, bx.as_ref()))
+}
+
 /// Every contact between two placed shapes: (points (k,2), normals (k,2), depths (k,),
 /// segment indices (k,2)).
 #[pyfunction]
@@ -362,15 +379,7 @@ fn contacts<'py>(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray2<i64>>,
 )> {
-    let bx = pbox(py, r#box)?;
-    let (pa, pb) = (
-        Pose::new(pose_a.0, pose_a.1, pose_a.2),
-        Pose::new(pose_b.0, pose_b.1, pose_b.2),
-    );
-    let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let cs = guarded(py, move || {
-        geometry::contacts(&sa, &pa, &sb, &pb, bx.as_ref())
-    })?;
+    let cs = placed_pair(py, (a, pose_a), (b, pose_b), r#box, geometry::contacts)?;
     let k = cs.len();
     let pts = Array2::from_shape_fn((k, 2), |(i, j)| cs[i].point[j]);
     let nrm = Array2::from_shape_fn((k, 2), |(i, j)| cs[i].normal[j]);
@@ -404,15 +413,7 @@ fn patches<'py>(
     pose_b: (f64, f64, f64),
     r#box: Option<(f64, f64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let bx = pbox(py, r#box)?;
-    let (pa, pb) = (
-        Pose::new(pose_a.0, pose_a.1, pose_a.2),
-        Pose::new(pose_b.0, pose_b.1, pose_b.2),
-    );
-    let (sa, sb) = (a.inner.clone(), b.inner.clone());
-    let ps = guarded(py, move || {
-        geometry::patches(&sa, &pa, &sb, &pb, bx.as_ref())
-    })?;
+    let ps = placed_pair(py, (a, pose_a), (b, pose_b), r#box, geometry::patches)?;
     let d = PyDict::new(py);
     let pair = |g: &dyn Fn(&geometry::Patch) -> [f64; 2]| {
         Array2::from_shape_fn((ps.len(), 2), |(k, j)| g(&ps[k])[j]).into_pyarray(py)
@@ -1025,20 +1026,14 @@ fn pack<'py>(
             ))
         }
     };
-    let relaxer = match relaxer {
-        "overdamped" => Relaxer::Overdamped,
-        "fire" => Relaxer::Fire,
-        "fire-mass" => Relaxer::FireMass,
-        "lbfgs" => Relaxer::Lbfgs,
-        other => {
-            return Err(param(
-                py,
-                "relaxer",
-                format!("{other:?}"),
-                "one of \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
-            ))
-        }
-    };
+    let relaxer = Relaxer::named(relaxer, friction).ok_or_else(|| {
+        param(
+            py,
+            "relaxer",
+            format!("{relaxer:?}"),
+            "one of \"auto\", \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
+        )
+    })?;
     let p = self::poses(py, "poses", &poses)?;
     let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
     let owned: Vec<Shape> = shapes.iter().map(|s| (*s.inner).clone()).collect();
@@ -1183,6 +1178,21 @@ fn available_memory() -> Option<u64> {
     sesp_core::memory::available()
 }
 
+/// The relaxer a run with `relaxer` and `friction` uses (`"auto"` resolved), by name.
+#[pyfunction]
+fn relaxer_for(py: Python<'_>, relaxer: &str, friction: f64) -> PyResult<&'static str> {
+    sesp_core::dynamics::Relaxer::named(relaxer, friction)
+        .map(sesp_core::dynamics::Relaxer::name)
+        .ok_or_else(|| {
+            param(
+                py,
+                "relaxer",
+                format!("{relaxer:?}"),
+                "one of \"auto\", \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
+            )
+        })
+}
+
 /// Number of threads in the global rayon pool.
 #[pyfunction]
 fn num_threads() -> usize {
@@ -1207,6 +1217,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(network_rigidity, m)?)?;
     m.add_function(wrap_pyfunction!(patches, m)?)?;
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(relaxer_for, m)?)?;
     m.add_function(wrap_pyfunction!(available_memory, m)?)?;
     m.add("MEMORY_SHARE", sesp_core::memory::SHARE)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;

@@ -58,6 +58,48 @@ pub enum Relaxer {
     Lbfgs,
 }
 
+impl Relaxer {
+    /// Every relaxer, by its name in the Python API.
+    pub const NAMES: [(&'static str, Relaxer); 4] = [
+        ("fire", Relaxer::Fire),
+        ("fire-mass", Relaxer::FireMass),
+        ("overdamped", Relaxer::Overdamped),
+        ("lbfgs", Relaxer::Lbfgs),
+    ];
+
+    /// The relaxer of a run that names none: L-BFGS where the forces derive from an
+    /// energy (frictionless), FIRE where tangential springs make them non-conservative.
+    /// On the contact law's C¹ energy L-BFGS reached rest first on every shape measured
+    /// (32 semicircles: 23.7 s against FIRE's 48.6 s; n = 1, ψ = π: 127 s, where FIRE
+    /// had not finished after 6 CPU-minutes; docs/benchmarks.md).
+    pub fn default_for(friction: f64) -> Relaxer {
+        if friction > 0.0 {
+            Relaxer::Fire
+        } else {
+            Relaxer::Lbfgs
+        }
+    }
+
+    /// The relaxer called `name`, or `"auto"`: [`Relaxer::default_for`] `friction`.
+    pub fn named(name: &str, friction: f64) -> Option<Relaxer> {
+        if name == "auto" {
+            return Some(Relaxer::default_for(friction));
+        }
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, r)| r)
+    }
+
+    /// Its name in the Python API.
+    pub fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, r)| *r == self)
+            .map_or("fire", |&(n, _)| n)
+    }
+}
+
 /// Settings of a relaxation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RelaxSpec {
@@ -702,6 +744,17 @@ pub fn relax_from(
 mod tests {
     use super::*;
     use crate::geometry::{PeriodicBox, Shape};
+
+    #[test]
+    fn every_name_is_its_relaxer_and_auto_follows_friction() {
+        for (name, relaxer) in Relaxer::NAMES {
+            assert_eq!(Relaxer::named(name, 0.3), Some(relaxer));
+            assert_eq!(relaxer.name(), name);
+        }
+        assert_eq!(Relaxer::named("auto", 0.0), Some(Relaxer::Lbfgs));
+        assert_eq!(Relaxer::named("auto", 0.5), Some(Relaxer::Fire));
+        assert_eq!(Relaxer::named("verlet", 0.0), None);
+    }
 
     fn spec(relaxer: Relaxer) -> RelaxSpec {
         RelaxSpec {
