@@ -44,7 +44,7 @@ from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 from .shape import Shape
 
-RELAXERS = ("fire", "fire-mass", "overdamped", "lbfgs")
+RELAXERS = ("auto", "fire", "fire-mass", "overdamped", "lbfgs")
 #: the transitions a run can stop after, in the order the compression meets them
 UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
@@ -107,7 +107,8 @@ class PackingRun:
             and discarded since the row before, so ``steps + rejected_steps`` is all
             the work behind a row; a transition's row is the trial that first found it
             crossing, kept until the bisection narrowed its bracket; ``stalled``: the
-            relaxation stopped at a kinked energy minimum, see ``stall_window``;
+            relaxation was stopped by the stall guard, see ``stall_window``, and the
+            row is not at rest (``converged`` false);
             ``rigid_fraction`` the largest rigid cluster's share of all bodies;
             ``sliding_fraction`` the share of contacts at the Coulomb limit, NaN
             without friction).
@@ -150,6 +151,20 @@ class PackingRun:
                 continue
             prov = dict(parameters, method="pack", frame=label, phi=f["phi"])
             self.frames[label] = Configuration(f["poses"], shapes, f["box"], species, prov)
+            # one row per contact patch: its centre of pressure and force direction,
+            # force on j, torques about i's and j's origins, depth, overlap length, and
+            # the bars it counts as (two for an extended contact: their points and
+            # normals)
+            two = f["bars"] > 1
+            second = {
+                f"{c}2": np.where(two, f[name][:, d], np.nan)
+                for c, name, d in (
+                    ("x", "bar2_point", 0),
+                    ("y", "bar2_point", 1),
+                    ("nx", "bar2_normal", 0),
+                    ("ny", "bar2_normal", 1),
+                )
+            }
             self.contacts[label] = pl.DataFrame(
                 {
                     "i": f["i"],
@@ -158,9 +173,20 @@ class PackingRun:
                     "y": f["point"][:, 1],
                     "nx": f["normal"][:, 0],
                     "ny": f["normal"][:, 1],
+                    "fx": f["force"][:, 0],
+                    "fy": f["force"][:, 1],
+                    "torque_i": f["torque"][:, 0],
+                    "torque_j": f["torque"][:, 1],
                     "depth": f["depth"],
+                    "length": f["length"],
                     "bx": f["branch"][:, 0],
                     "by": f["branch"][:, 1],
+                    "bars": f["bars"].astype(np.int64),
+                    "x1": f["bar1_point"][:, 0],
+                    "y1": f["bar1_point"][:, 1],
+                    "nx1": f["bar1_normal"][:, 0],
+                    "ny1": f["bar1_normal"][:, 1],
+                    **second,
                 }
             )
             if f.get("sliding") is not None:
@@ -342,14 +368,6 @@ def start_configuration(shapes: list[Shape], counts: list[int], seed: int, phi_s
     return start
 
 
-def _smooth(shape) -> bool:
-    """Whether L-BFGS is measured to work on the shape: disks and n = m = 2 arcs."""
-    p = shape.params
-    return p["kind"] == "disk" or (
-        p["kind"] == "sesp" and p["n"] == 2 and p["m"] == 2 and p["aspect"] == 1
-    )
-
-
 def pack(
     shapes,
     counts,
@@ -359,7 +377,7 @@ def pack(
     precision: float = 1e-3,
     stiffness: float = 1.0,
     tolerance: float = 1e-4,
-    relaxer: str = "fire",
+    relaxer: str = "auto",
     max_steps: int = 200_000,
     rcp_overlap: float = 0.05,
     onset_pressure: float = 1e-7,
@@ -386,17 +404,16 @@ def pack(
         stiffness: Hertz k (F = k δ^{3/2}).
         tolerance: rest when every body's net force (and torque / bounding radius) is
             below this times the mean contact force.
-        relaxer: ``"fire"`` (default: measured 2-3x faster to rest than overdamped),
+        relaxer: ``"auto"`` (default): ``"lbfgs"`` without friction, ``"fire"`` with it;
+            ``"lbfgs"`` (quasi-Newton on the elastic energy, frictionless only; FIRE
+            takes over where the energy jumps. On the contact law's C¹ energy it was the
+            fastest to rest on every shape measured, 2x faster than ``"fire"`` on
+            semicircles, and FIRE had not relaxed n = 1, ψ = π in 6 CPU-minutes),
+            ``"fire"`` (inertial, measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
-            whose time step is stable by construction; on average 1.3x faster than
-            ``"fire"`` over three seeds of 256 disks and of 100 semicircles, though
-            slower on one of them, docs/benchmarks.md),
-            ``"overdamped"`` (velocity ∝ force; the energy never rises) or ``"lbfgs"``
-            (quasi-Newton on the elastic energy, frictionless only; FIRE takes over
-            where the energy jumps. On smooth shapes, disks and n = 2 arcs, it is
-            1.5-4x faster than ``"fire"`` with onsets of the same mean; on every other n
-            measured (0.5, 4, 8) it is slower or jams early, e.g. n = 8 onsets 0.400,
-            0.408 against 0.437, 0.422, and ``pack`` warns. docs/benchmarks.md).
+            whose time step is stable by construction) or ``"overdamped"`` (velocity ∝
+            force; the energy never rises). Measurements in docs/benchmarks.md; the
+            run's ``parameters["relaxer"]`` names the one that ran.
         max_steps: relaxation steps per increment before giving up (the row then says
             ``converged = False``).
         rcp_overlap: RCP criterion, largest overlap / thinnest thickness.
@@ -412,12 +429,10 @@ def pack(
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
             For ``"fire-mass"`` the cap itself in its mass-weighted units, where every
             network is stable below √2 (1.0 is 0.71 of that bound).
-        stall_window: a relaxation stops as *stalled* (counted as at rest, row column
-            ``stalled``) when over this many steps its worst residual has not halved and
-            its energy changed by less than 1e-4 of itself; 0 never. Flat faces (n = 1)
-            and cusps (n < 1) make the energy kinked at its minimum: the deepest point of
-            a face contact jumps between the face's ends as the pair turns, so torques
-            never balance to ``tolerance`` (docs/hard_cases.md).
+        stall_window: a guard against endless relaxations: one stops as *stalled*
+            (row column ``stalled``, and ``converged`` false: never counted as at rest,
+            jammed or a transition) when over this many steps its worst residual has
+            not halved and its energy changed by less than 1e-4 of itself; 0 never.
         rigidity: find rigid clusters in every relaxed state and locate RLP: True or
             ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
             the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for
@@ -475,7 +490,7 @@ def pack(
             f"{STIFFNESS[1]:g} (the protocol does not depend on k: rest, onset and time "
             "step are relative to it; beyond, forces and energies overflow or underflow)"
         )
-    if relaxer not in RELAXERS:
+    if not isinstance(relaxer, str) or relaxer not in RELAXERS:
         raise ParameterError(f"relaxer = {relaxer!r} must be one of {RELAXERS}")
     steps = _convert.count("max_steps", max_steps)
     stall = _convert.count("stall_window", stall_window, minimum=0)
@@ -505,14 +520,7 @@ def pack(
             "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
         )
-    if relaxer == "lbfgs" and not all(_smooth(s) for s in shapes):
-        warnings.warn(
-            "relaxer = 'lbfgs' is measured to work on disks and circular arcs (n = 2) only: "
-            "for n = 0.5, 4 and 8 it was slower or led into kinked states that stall and "
-            "count as jammed early (docs/benchmarks.md); 'fire' is the safe choice",
-            UserWarning,
-            stacklevel=2,
-        )
+    relaxer = _sesp.relaxer_for(relaxer, friction)
     if frame_every is not None:
         frame_every = _convert.real("frame_every", frame_every)
         if not 0 < frame_every < 1:

@@ -30,6 +30,8 @@ pub struct Chart {
     closed: bool,
     /// The curve is the unit circle (n = m = 2, A = 1): r = 1 exactly, no powers.
     circle: bool,
+    /// The curve is straight between its corners (n = m = 1: |x|/A + |y| = 1).
+    straight: bool,
     /// Largest distance of the curve from its polyline (the sampling tolerance).
     pub chord_error: f64,
     /// Vertices at a corner or cusp of the curve ([`Chart::kink`]), increasing.
@@ -47,22 +49,27 @@ pub struct Jet {
     pub d2: [f64; 2],
 }
 
+/// The polar angle of a point, or its parametric angle θ (cos θ = sgn(x)|x/A|^(n/2),
+/// sin θ = sgn(y)|y|^(m/2)), in (−π, π].
+fn angle_of(curve: &Superellipse, parametric: bool, v: [f64; 2]) -> f64 {
+    let (cy, cx) = if parametric {
+        (
+            v[1].signum() * super::superellipse::pow(v[1].abs(), 0.5 * curve.m),
+            v[0].signum() * super::superellipse::pow((v[0] / curve.aspect).abs(), 0.5 * curve.n),
+        )
+    } else {
+        (v[1], v[0])
+    };
+    cy.atan2(cx)
+}
+
 impl Chart {
     /// The chart of `vertices` sampled from `curve` (vertices ordered by polar angle).
     pub fn new(curve: Superellipse, vertices: &[[f64; 2]], closed: bool, tol: f64) -> Self {
         let parametric = curve.n <= 1.0 && curve.m <= 1.0;
         let mut polar: Vec<f64> = Vec::with_capacity(vertices.len());
         for v in vertices {
-            // cos θ = sgn(x)|x/A|^(n/2), sin θ = sgn(y)|y|^(m/2)
-            let (cy, cx) = if parametric {
-                (
-                    v[1].signum() * v[1].abs().powf(0.5 * curve.m),
-                    v[0].signum() * (v[0] / curve.aspect).abs().powf(0.5 * curve.n),
-                )
-            } else {
-                (v[1], v[0])
-            };
-            let mut a = cy.atan2(cx);
+            let mut a = angle_of(&curve, parametric, *v);
             if let Some(&prev) = polar.last() {
                 while a < prev - 1e-12 {
                     a += TAU;
@@ -74,6 +81,7 @@ impl Chart {
         }
         let mut chart = Chart {
             circle: curve.n == 2.0 && curve.m == 2.0 && curve.aspect == 1.0,
+            straight: curve.n == 1.0 && curve.m == 1.0,
             curve,
             parametric,
             polar,
@@ -88,11 +96,13 @@ impl Chart {
     }
 
     /// The vertices at corners or cusps of the curve, increasing.
+    #[inline]
     pub fn kinks(&self) -> &[usize] {
         &self.kinks
     }
 
     /// Polar angle of vertex `k`; for closed rings any integer k (periodic, unwrapped).
+    #[inline]
     pub fn vertex_param(&self, k: i64) -> f64 {
         let n = self.polar.len() as i64;
         if self.closed {
@@ -197,6 +207,7 @@ impl Chart {
     }
 
     /// The curve point at polar angle φ.
+    #[inline]
     pub fn point(&self, phi: f64) -> [f64; 2] {
         if self.parametric {
             return self.parametric_jet(phi).p;
@@ -212,6 +223,7 @@ impl Chart {
     /// The curve point at polar angle φ with its derivatives. The unit circle (the
     /// semicircles of the paper's reference scene) takes no powers: radius_cs and the
     /// derivative sums were ~15 % of a semicircle packing's step (perf).
+    #[inline]
     pub fn jet(&self, phi: f64) -> Jet {
         if self.parametric {
             return self.parametric_jet(phi);
@@ -234,7 +246,27 @@ impl Chart {
 }
 
 impl Chart {
+    /// Whether the curve is the unit circle (its nearest point to any point is radial).
+    #[inline]
+    pub fn is_circle(&self) -> bool {
+        self.circle
+    }
+
+    /// Whether the curve is straight between its corners (n = m = 1), so that the nearest
+    /// point of a piece is that of the chord between the piece's ends.
+    #[inline]
+    pub fn is_straight(&self) -> bool {
+        self.straight
+    }
+
+    /// The parameter of a point of the curve, in (−π, π] (the inverse of the chart's
+    /// map).
+    pub fn parameter_of(&self, v: [f64; 2]) -> f64 {
+        angle_of(&self.curve, self.parametric, v)
+    }
+
     /// Whether the parameter is the parametric angle θ rather than the polar angle.
+    #[inline]
     pub fn is_parametric(&self) -> bool {
         self.parametric
     }
@@ -245,10 +277,13 @@ impl Chart {
     fn parametric_jet(&self, theta: f64) -> Jet {
         let (s, c) = theta.sin_cos();
         let (p, q, a) = (2.0 / self.curve.n, 2.0 / self.curve.m, self.curve.aspect);
+        // one power per coordinate (e − 2 ≥ 0; the paper's n = 1 and 0.5 take none):
+        // pow was 30 % of a diamond pair's contact law (perf)
         let part = |w: f64, e: f64| {
             let aw = w.abs();
-            let (w0, w1) = (aw.powf(e), aw.powf(e - 1.0));
-            let w2 = if e == 2.0 { 1.0 } else { aw.powf(e - 2.0) };
+            let w2 = super::superellipse::pow(aw, e - 2.0);
+            let w1 = w2 * aw;
+            let w0 = w1 * aw;
             (w.signum() * w0, e * w1, e * w.signum(), w0, w2)
         };
         let (x0, x1, sx, ax, x2) = part(c, p);

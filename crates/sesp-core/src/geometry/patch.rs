@@ -230,6 +230,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn vparam(&self, k: i64) -> f64 {
         match self.chart {
             Some(c) => c.vertex_param(k),
@@ -237,6 +238,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn wrap_vertex(&self, k: i64) -> u32 {
         if self.closed {
             k.rem_euclid(self.nseg) as u32
@@ -247,6 +249,7 @@ impl<'a> Line<'a> {
 
     /// The smooth piece holding segment `seg` (unwrapped): between the kinks around it,
     /// or the line's ends; every segment of a polyline is a piece of its own.
+    #[inline]
     fn piece(&self, seg: i64) -> Piece {
         let Some(chart) = self.chart else {
             return Piece {
@@ -288,11 +291,23 @@ impl<'a> Line<'a> {
 
     /// Whether vertex k is a corner or cusp of a chart (where a parametric chart's speed
     /// vanishes).
+    #[inline]
     fn is_kink(&self, k: i64) -> bool {
-        self.chart.is_some_and(|c| c.kink(k).is_some())
+        self.chart.is_some_and(|c| {
+            let kinks = c.kinks();
+            !kinks.is_empty() && {
+                let v = if self.closed {
+                    k.rem_euclid(self.nseg)
+                } else {
+                    k
+                };
+                v >= 0 && kinks.binary_search(&(v as usize)).is_ok()
+            }
+        })
     }
 
     /// The piece's identity (its first vertex, wrapped; `u32::MAX` for a whole loop).
+    #[inline]
     fn piece_id(&self, p: Piece) -> u32 {
         match p.bounds {
             Some((lo, _)) => self.wrap_vertex(lo),
@@ -300,6 +315,7 @@ impl<'a> Line<'a> {
         }
     }
 
+    #[inline]
     fn place(&self, v: [f64; 2]) -> [f64; 2] {
         [
             self.rot[0] * v[0] - self.rot[1] * v[1],
@@ -307,7 +323,25 @@ impl<'a> Line<'a> {
         ]
     }
 
+    /// A point of the body frame, placed (rotated, then shifted).
+    #[inline]
+    fn locate(&self, v: [f64; 2]) -> [f64; 2] {
+        let q = self.place(v);
+        [q[0] + self.shift[0], q[1] + self.shift[1]]
+    }
+
+    /// A placed point, back in the body frame (the inverse of [`Line::locate`]).
+    #[inline]
+    fn to_body(&self, p: [f64; 2]) -> [f64; 2] {
+        let d = sub(p, self.shift);
+        [
+            self.rot[0] * d[0] + self.rot[1] * d[1],
+            -self.rot[1] * d[0] + self.rot[0] * d[1],
+        ]
+    }
+
     /// The placed point and derivatives at parameter t (of segment `seg` for polylines).
+    #[inline]
     fn jet(&self, t: f64, seg: i64) -> Jet {
         let j = match self.chart {
             Some(c) => c.jet(t),
@@ -326,11 +360,20 @@ impl<'a> Line<'a> {
                 }
             }
         };
-        let p = self.place(j.p);
         Jet {
-            p: [p[0] + self.shift[0], p[1] + self.shift[1]],
+            p: self.locate(j.p),
             d1: self.place(j.d1),
             d2: self.place(j.d2),
+        }
+    }
+
+    /// The placed jet of the unit circle at the angle whose (sin, cos) is given.
+    #[inline]
+    fn circle_jet(&self, s: f64, c: f64) -> Jet {
+        Jet {
+            p: self.locate([c, s]),
+            d1: self.place([-s, c]),
+            d2: self.place([-c, -s]),
         }
     }
 
@@ -387,9 +430,20 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 const SPLITS: u32 = 4;
 
 /// Longest parameter range of one Gauss interval on a parametric-angle chart (n ≤ 1):
-/// 4-point Gauss is then exact to ~1e-13 for the trigonometric polynomials of
-/// frequency ~6 that the squared depth along a face is in θ.
-const PARAMETRIC_SPAN: f64 = 0.035;
+/// 4-point Gauss is then exact to ~1e-11 for the trigonometric polynomials of
+/// frequency ~6 that the squared depth along a face is in θ. At the search tolerance
+/// 1e-3 an n = 1 segment spans 0.098 rad, so it is one interval (0.035 split it in
+/// three: n = 1 pairs 5–12 % slower, forces the same to the gradient test's 1e-5).
+const PARAMETRIC_SPAN: f64 = 0.1;
+
+/// Halvings of the bracket around a change of the other line's nearest feature: the
+/// gap left, 2⁻²⁴ ≈ 6e-8 of a node spacing, is integrated by the trapezoid rule, an
+/// error of O(gap²) in U (the integrand is continuous across the change).
+const SWITCH_HALVINGS: u32 = 24;
+
+/// A Gauss interval is halved where its chord × the distance's bend exceeds this (a
+/// vertex of the other line closer than 4 chords, or a piece as sharply curved).
+const SHARP: f64 = 0.25;
 
 /// Halvings of a Gauss interval towards a nearby vertex of the other line.
 const GRADE: u32 = 10;
@@ -404,43 +458,51 @@ const WINDOW: i64 = 4;
 impl Line<'_> {
     /// The nearest point to P on the piece holding segment `seg`: Newton on the squared
     /// distance from `t0`, steps capped to a window of segments, never uphill.
-    fn project_piece(&self, p: [f64; 2], seg: i64, t0: f64) -> Foot {
+    fn project_piece(&self, p: [f64; 2], seg: i64, t0: f64, jet0: Option<Jet>) -> Foot {
         let piece = self.piece(seg);
         let (plo, phi) = match piece.bounds {
             Some((lo, hi)) => {
                 let (a, b) = (self.vparam(lo), self.vparam(hi));
                 // a hair inside at corners and cusps (one-sided derivatives)
-                let hair = |k: i64, d: f64| if self.is_kink(k) { NUDGE * d } else { 0.0 };
-                let (da, db) = (self.vparam(lo + 1) - a, b - self.vparam(hi - 1));
-                (a + hair(lo, da), b - hair(hi, db))
+                let ha = if self.is_kink(lo) {
+                    NUDGE * (self.vparam(lo + 1) - a)
+                } else {
+                    0.0
+                };
+                let hb = if self.is_kink(hi) {
+                    NUDGE * (b - self.vparam(hi - 1))
+                } else {
+                    0.0
+                };
+                (a + ha, b - hb)
             }
             None => (f64::NEG_INFINITY, f64::INFINITY),
         };
-        let mut seg = seg;
-        let mut t = t0.clamp(plo, phi);
-        let mut best: Option<(f64, f64, i64, Jet)> = None;
-        let size = 1.0 + dot(p, p).sqrt();
-        for _ in 0..60 {
-            let j = self.jet(t, seg);
-            let r = sub(j.p, p);
-            let f = 0.5 * dot(r, r);
-            if let Some(b) = best {
-                if f > b.0 {
-                    // uphill: halve back towards the best point
-                    t = 0.5 * (t + b.1);
-                    seg = self.seg_of(t, b.2);
-                    if (t - b.1).abs() * dot(b.3.d1, b.3.d1).sqrt() < 1e-15 * size {
-                        break;
-                    }
-                    continue;
-                }
+        if self.chart.is_some_and(|c| c.is_circle()) {
+            return self.project_circle(p, seg, t0, piece, plo, phi);
+        }
+        if let (Some(chart), Some((lo, hi))) = (self.chart, piece.bounds) {
+            if chart.is_straight() {
+                return self.project_straight(p, seg, chart, piece, (lo, hi), (plo, phi));
             }
-            best = Some((f, t, seg, j));
-            let g = dot(r, j.d1);
-            let speed2 = dot(j.d1, j.d1);
-            let h = speed2 + dot(r, j.d2);
-            let lo = self.vparam(seg - WINDOW).max(plo);
-            let hi = self.vparam(seg + 1 + WINDOW).min(phi);
+        }
+        // steps of at most a quarter of a window of segments around the start
+        let cap =
+            0.25 * (self.vparam(seg + 1 + WINDOW).min(phi) - self.vparam(seg - WINDOW).max(plo));
+        let size = 1.0 + dot(p, p).sqrt();
+        // a polyline's piece is its segment; a chart's jets need no segment
+        let mut t = t0.clamp(plo, phi);
+        // a warm start's own jet serves the first Newton step
+        let mut jet = match jet0 {
+            Some(j) if t == t0 => j,
+            _ => self.jet(t, seg),
+        };
+        for _ in 0..40 {
+            let r = sub(jet.p, p);
+            let f = 0.5 * dot(r, r);
+            let g = dot(r, jet.d1);
+            let speed2 = dot(jet.d1, jet.d1);
+            let h = speed2 + dot(r, jet.d2);
             let at_end = t <= plo || t >= phi;
             // at a corner or cusp the parametric speed vanishes: a minimum there if
             // the distance grows inwards to second order
@@ -450,26 +512,39 @@ impl Line<'_> {
             }
             let mut dt = if stationary {
                 // a maximum of the distance: step inwards
-                0.05 * (hi - lo) * if t <= plo { 1.0 } else { -1.0 }
+                0.2 * cap * if t <= plo { 1.0 } else { -1.0 }
             } else if h > 0.0 {
                 -g / h
             } else {
                 -g / speed2.max(1e-300)
             };
-            let speed2 = speed2.max(1e-300);
-            let cap = 0.25 * (hi - lo);
             if cap > 0.0 {
                 dt = dt.clamp(-cap, cap);
             }
-            let next = (t + dt).clamp(plo, phi);
-            if (next - t).abs() * speed2.sqrt() < 1e-15 * size {
+            // never uphill (halving the step); a step that moves the point by less than
+            // 1e-5 is Newton's last one (it leaves ~1e-10 of the size, and the distance
+            // is stationary: ~1e-20), taken even where rounding makes it look uphill
+            let mut last = false;
+            let mut taken = false;
+            for _ in 0..30 {
+                let next = (t + dt).clamp(plo, phi);
+                if next == t {
+                    break;
+                }
+                let jn = self.jet(next, seg);
+                let rn = sub(jn.p, p);
+                let speed = speed2.max(dot(jn.d1, jn.d1)).sqrt();
+                let tiny = (next - t).abs() * speed < 1e-5 * size;
+                if 0.5 * dot(rn, rn) <= f || tiny {
+                    (t, jet, last, taken) = (next, jn, tiny, true);
+                    break;
+                }
+                dt *= 0.5;
+            }
+            if !taken || last {
                 break;
             }
-            t = next;
-            seg = self.seg_of(t, seg);
         }
-        let (_, t, seg, jet) = best.expect("one iteration ran");
-        let dist = super::norm(jet.p[0] - p[0], jet.p[1] - p[1]);
         // At a corner or cusp the parametric speed vanishes, and Newton stops where its
         // steps no longer move the point, short of the end in the parameter: a foot
         // within rounding of an end's point is the end's
@@ -479,24 +554,152 @@ impl Line<'_> {
                 super::norm(q[0] - jet.p[0], q[1] - jet.p[1]) <= 1e-13 * size
             }
         };
-        let feature = match piece.bounds {
-            Some((lo, _)) if t <= plo || at(plo, lo) => Feature::Vertex(self.wrap_vertex(lo)),
-            Some((_, hi)) if t >= phi || at(phi, hi - 1) => Feature::Vertex(self.wrap_vertex(hi)),
+        let ends = match piece.bounds {
+            Some((lo, hi)) => (t <= plo || at(plo, lo), t >= phi || at(phi, hi - 1)),
+            None => (false, false),
+        };
+        self.foot(p, t, seg, jet, piece, ends)
+    }
+
+    /// The foot at parameter t (point and derivatives `jet`) of the piece: the piece's
+    /// lower or upper end vertex where `ends` says it is at one, else inside the piece.
+    fn foot(
+        &self,
+        p: [f64; 2],
+        t: f64,
+        seg: i64,
+        jet: Jet,
+        piece: Piece,
+        ends: (bool, bool),
+    ) -> Foot {
+        let feature = match (piece.bounds, ends) {
+            (Some((lo, _)), (true, _)) => Feature::Vertex(self.wrap_vertex(lo)),
+            (Some((_, hi)), (_, true)) => Feature::Vertex(self.wrap_vertex(hi)),
             _ => Feature::Piece(self.piece_id(piece), cross(jet.d1, sub(p, jet.p)) >= 0.0),
         };
         Foot {
             t,
-            seg,
+            seg: self.seg_of(t, seg),
             jet,
-            dist,
+            dist: super::norm(jet.p[0] - p[0], jet.p[1] - p[1]),
             feature,
         }
     }
 
-    /// Start parameter on segment k for the nearest point to P (from the chord).
+    /// [`Line::project_piece`] on the unit circle: the nearest point is radial, at the
+    /// polar angle of P (unwrapped next to `t0`), or the piece's end nearer to it.
+    fn project_circle(
+        &self,
+        p: [f64; 2],
+        seg: i64,
+        t0: f64,
+        piece: Piece,
+        plo: f64,
+        phi: f64,
+    ) -> Foot {
+        // P in the body frame, relative to the circle's centre
+        let local = self.to_body(p);
+        let raw = local[1].atan2(local[0]);
+        let turns = ((t0 - raw) / std::f64::consts::TAU).round();
+        let free = raw + turns * std::f64::consts::TAU;
+        // outside the piece: the end nearer along the circle (both ends are reached
+        // along it, the nearer end is the nearer point)
+        let t = if free < plo || free > phi {
+            let gap = |b: f64| {
+                let x = (free - b).rem_euclid(std::f64::consts::TAU);
+                x.min(std::f64::consts::TAU - x)
+            };
+            if gap(plo) <= gap(phi) {
+                plo
+            } else {
+                phi
+            }
+        } else {
+            free
+        };
+        let rho = super::norm(local[0], local[1]);
+        let jet = if t == free && rho > 0.0 {
+            // radial: the foot's (cos, sin) is P's direction, no trigonometry
+            self.circle_jet(local[1] / rho, local[0] / rho)
+        } else {
+            self.jet(t, seg)
+        };
+        self.foot(p, t, seg, jet, piece, (t <= plo, t >= phi))
+    }
+
+    /// The polyline's vertex k (unwrapped), placed: a point of the curve itself.
+    fn placed_vertex(&self, k: i64) -> [f64; 2] {
+        let v = if self.closed {
+            self.shape.segments()[k.rem_euclid(self.nseg) as usize][0]
+        } else if k >= self.nseg {
+            self.shape.segments()[(self.nseg - 1) as usize][1]
+        } else {
+            self.shape.segments()[k.max(0) as usize][0]
+        };
+        self.locate(v)
+    }
+
+    /// [`Line::project_piece`] on a straight piece (n = m = 1 between corners): the
+    /// nearest point of the chord between the piece's end vertices, which is the piece
+    /// itself, its parameter from the chart's inverse map. No Newton, no jets.
+    fn project_straight(
+        &self,
+        p: [f64; 2],
+        seg: i64,
+        chart: &Chart,
+        piece: Piece,
+        (lo, hi): (i64, i64),
+        (plo, phi): (f64, f64),
+    ) -> Foot {
+        let (q0, q1) = (self.placed_vertex(lo), self.placed_vertex(hi));
+        let d = sub(q1, q0);
+        let l2 = dot(d, d);
+        let u = if l2 > 0.0 {
+            dot(sub(p, q0), d) / l2
+        } else {
+            0.0
+        };
+        let (t, point, feature) = if u <= 0.0 {
+            (plo, q0, Feature::Vertex(self.wrap_vertex(lo)))
+        } else if u >= 1.0 {
+            (phi, q1, Feature::Vertex(self.wrap_vertex(hi)))
+        } else {
+            let point = [q0[0] + u * d[0], q0[1] + u * d[1]];
+            // the foot's parameter in the body frame, unwrapped into the piece
+            let raw = chart.parameter_of(self.to_body(point));
+            let mid = 0.5 * (plo + phi);
+            let turns = ((mid - raw) / std::f64::consts::TAU).round();
+            let t = (raw + turns * std::f64::consts::TAU).clamp(plo, phi);
+            let side = cross(d, sub(p, point)) >= 0.0;
+            (t, point, Feature::Piece(self.piece_id(piece), side))
+        };
+        // the chord's direction stands for the tangent (only its direction is read:
+        // the side, and a curvature of 0)
+        let jet = Jet {
+            p: point,
+            d1: d,
+            d2: [0.0, 0.0],
+        };
+        Foot {
+            t,
+            seg: self.seg_of(t, seg),
+            jet,
+            dist: super::norm(p[0] - point[0], p[1] - point[1]),
+            feature,
+        }
+    }
+
+    /// Start parameter on segment k for the nearest point to P (from the chord, whose
+    /// ends are the polyline's vertices: the curve's own points).
     fn chord_start(&self, p: [f64; 2], k: i64) -> f64 {
         let (t0, t1) = (self.vparam(k), self.vparam(k + 1));
-        let (q0, q1) = (self.jet(t0, k).p, self.jet(t1, k).p);
+        let w = if self.closed {
+            k.rem_euclid(self.nseg)
+        } else {
+            k.clamp(0, self.nseg - 1)
+        } as usize;
+        let [v0, v1] = self.shape.segments()[w];
+        let (q0, q1) = (self.locate(v0), self.locate(v1));
         let d = sub(q1, q0);
         let l2 = dot(d, d);
         let u = if l2 > 0.0 {
@@ -509,7 +712,7 @@ impl Line<'_> {
 
     /// The nearest point to P on the piece of segment `seg` from `warm` (else from the
     /// chord) and, where that is a kink, on the pieces beyond it.
-    fn project(&self, p: [f64; 2], seg: i64, warm: Option<f64>) -> Foot {
+    fn project(&self, p: [f64; 2], seg: i64, warm: Option<&Foot>) -> Foot {
         if is_disk(self.shape) {
             let q = self.shift;
             return Foot {
@@ -524,8 +727,10 @@ impl Line<'_> {
                 feature: Feature::Vertex(0),
             };
         }
-        let t0 = warm.unwrap_or_else(|| self.chord_start(p, seg));
-        let mut foot = self.project_piece(p, seg, t0);
+        let mut foot = match warm {
+            Some(w) => self.project_piece(p, seg, w.t, Some(w.jet)),
+            None => self.project_piece(p, seg, self.chord_start(p, seg), None),
+        };
         for _ in 0..4 {
             let Feature::Vertex(_) = foot.feature else {
                 break;
@@ -538,7 +743,7 @@ impl Line<'_> {
             if !self.closed && !(0..self.nseg).contains(&other) {
                 break; // a true end of the line
             }
-            let alt = self.project_piece(p, other, foot.t);
+            let alt = self.project_piece(p, other, foot.t, None);
             if alt.dist < foot.dist {
                 foot = alt;
             } else {
@@ -552,13 +757,17 @@ impl Line<'_> {
 // ---------------------------------------------------------------------------------
 // Integration along one line
 
-/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7).
-const GAUSS: [(f64, f64); 4] = [
+/// Gauss–Legendre nodes and weights on [−1, 1], 4 points (exact to degree 7; 3 points
+/// miss 2e-5 of the force of two n = 8 flanks pressed together, measured).
+const GAUSS: [(f64, f64); NODES] = [
     (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
     (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
     (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
     (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
 ];
+
+/// Gauss nodes per interval.
+const NODES: usize = 4;
 
 /// Depth and its derivatives at one parameter of the integrated line.
 #[derive(Debug, Clone, Copy)]
@@ -572,6 +781,10 @@ struct Eval {
     dg: f64,
     /// d²g/du².
     ddg: f64,
+    /// |∂²D/∂s²| across the other line's foot: how sharply the distance D bends
+    /// (1/D at a vertex, |κ / (1 − κ D)| on a piece of curvature κ); a Gauss interval
+    /// much longer than 1 / bend does not resolve it.
+    bend: f64,
 }
 
 /// A node's contribution: the two lines' points on its line of action, the unit vector
@@ -595,6 +808,42 @@ struct Component {
     depth: f64,
     /// Σ over its roots of the pass weight × |ds/dg| (the stiffness slope / k′).
     slope: f64,
+}
+
+/// The deepest g of an interval from its ends and Gauss nodes: a parabola through the
+/// deepest point and its neighbours where that is inside (its vertex, no deeper than
+/// the rise to it allows), else the deepest point.
+fn interpolated_peak(l: &Eval, nodes: &[Eval; NODES], r: &Eval) -> f64 {
+    let mut pts = [(0.0, 0.0); NODES + 2];
+    pts[0] = (l.u, l.g);
+    for (p, e) in pts[1..=NODES].iter_mut().zip(nodes) {
+        *p = (e.u, e.g);
+    }
+    pts[NODES + 1] = (r.u, r.g);
+    let (k, &(_, gk)) = pts
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1))
+        .expect("nodes and ends");
+    if k == 0 || k == NODES + 1 {
+        return gk;
+    }
+    let ((x0, y0), (x1, y1), (x2, y2)) = (pts[k - 1], pts[k], pts[k + 1]);
+    // divided differences: y = y1 + b (x − x1) + c (x − x1)(x − x0)... in Newton form
+    let d01 = (y1 - y0) / (x1 - x0);
+    let d12 = (y2 - y1) / (x2 - x1);
+    let c = (d12 - d01) / (x2 - x0);
+    if c >= 0.0 {
+        return gk;
+    }
+    // vertex of y = y1 + d01 (x − x1) + c (x − x1)(x − x0)
+    let xv = 0.5 * (x0 + x1) - d01 / (2.0 * c);
+    let yv = y1 + d01 * (xv - x1) + c * (xv - x1) * (xv - x0);
+    if xv > x0 && xv < x2 && yv.is_finite() {
+        yv.max(gk).min(gk + (gk - y0.min(y2)))
+    } else {
+        gk
+    }
 }
 
 fn push_seg(v: &mut Vec<i64>, s: i64) {
@@ -623,7 +872,7 @@ struct Pass<'l, 'a> {
 impl Pass<'_, '_> {
     /// g and its derivatives at parameter u of X's segment `seg`, Y's nearest point
     /// searched from `warm` (its segment and parameter) and on every candidate piece.
-    fn eval(&self, u: f64, seg: i64, warm: Option<(i64, f64)>) -> Eval {
+    fn eval(&self, u: f64, seg: i64, warm: Option<Foot>) -> Eval {
         let jet = self.x.jet(u, seg);
         let mut foot: Option<Foot> = None;
         let mut consider = |f: Foot| {
@@ -632,9 +881,9 @@ impl Pass<'_, '_> {
             }
         };
         let first = match warm {
-            Some((s, t)) => {
-                consider(self.y.project(jet.p, s, Some(t)));
-                Some(self.y.piece_id(self.y.piece(s)))
+            Some(w) => {
+                consider(self.y.project(jet.p, w.seg, Some(&w)));
+                Some(self.y.piece_id(self.y.piece(w.seg)))
             }
             None => None,
         };
@@ -647,7 +896,7 @@ impl Pass<'_, '_> {
         let foot = foot.expect("a warm start or a candidate");
         let r = sub(jet.p, foot.jet.p);
         let dist = foot.dist;
-        let (dg, ddg) = if dist > 0.0 {
+        let (dg, ddg, bend) = if dist > 0.0 {
             let n = [r[0] / dist, r[1] / dist];
             let t = [-n[1], n[0]];
             let vt = dot(jet.d1, t);
@@ -661,9 +910,9 @@ impl Pass<'_, '_> {
                     -k / (1.0 - k * dist)
                 }
             };
-            (-dot(n, jet.d1), -(dot(n, jet.d2) + vt * vt * h))
+            (-dot(n, jet.d1), -(dot(n, jet.d2) + vt * vt * h), h.abs())
         } else {
-            (0.0, 0.0)
+            (0.0, 0.0, 0.0)
         };
         Eval {
             u,
@@ -672,6 +921,7 @@ impl Pass<'_, '_> {
             g: self.m - dist,
             dg,
             ddg,
+            bend,
         }
     }
 
@@ -700,13 +950,14 @@ impl Pass<'_, '_> {
         e
     }
 
-    fn warm(e: &Eval) -> Option<(i64, f64)> {
-        Some((e.foot.seg, e.foot.t))
+    fn warm(e: &Eval) -> Option<Foot> {
+        Some(e.foot)
     }
 
     /// The extremum of g on [a, b] where `sign` × g' is > 0 at a and < 0 at b (a
-    /// maximum for sign 1, a minimum for −1): safeguarded Newton on g' (a crossing of
-    /// the lines, where g' jumps, is found by bisection).
+    /// maximum for sign 1, a minimum for −1), or the first point found past zero
+    /// (g > 0 towards a maximum, g ≤ 0 towards a minimum): safeguarded Newton on g' (a
+    /// crossing of the lines, where g' jumps, is found by bisection).
     fn extremum(&self, mut a: Eval, mut b: Eval, seg: i64, sign: f64) -> Eval {
         let speed = self.speed;
         let newton = |e: &Eval| {
@@ -728,11 +979,20 @@ impl Pass<'_, '_> {
             } else {
                 b = x;
             }
+            // A point past zero is all the callers need: inside the overlap around a
+            // maximum (its roots are bracketed either side, g being unimodal on a
+            // segment), outside it at a minimum
+            if (sign > 0.0 && x.g > 0.0) || (sign < 0.0 && x.g <= 0.0) {
+                break;
+            }
             let width = (b.u - a.u) * speed;
             let nt = newton(&x);
             let inside = nt > a.u && nt < b.u;
             let step = (nt - x.u).abs() * speed;
-            if width < 1e-13 || x.dg == 0.0 || (inside && step < 1e-14) {
+            // Newton's own model of the extremum, converged: it stays on this side of 0
+            let model = x.g - 0.5 * x.dg * x.dg / x.ddg;
+            let settled = inside && step < 1e-8 && sign * model < -1e-12 * self.m;
+            if width < 1e-13 || x.dg == 0.0 || (inside && step < 1e-14) || settled {
                 break;
             }
             guess = if inside && step < 0.5 * width {
@@ -748,43 +1008,70 @@ impl Pass<'_, '_> {
     /// (g > 0): safeguarded Newton. U changes by O(ε³) with the root's error ε.
     fn root(&self, mut out: Eval, mut inn: Eval, seg: i64) -> Eval {
         let speed = self.speed;
-        let mut x = if -out.g < inn.g { out } else { inn };
-        for _ in 0..60 {
-            let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
-            let nt = if x.dg != 0.0 {
-                x.u - x.g / x.dg
+        let length = (out.u - inn.u).abs() * speed;
+        let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
+        // From an extremum (g' ≈ 0) the quadratic model's root; else Newton from the
+        // end nearer the root
+        let quadratic = if inn.ddg < 0.0 {
+            let d = (inn.dg * inn.dg - 2.0 * inn.g * inn.ddg).sqrt();
+            let step = if out.u > inn.u {
+                (-inn.dg - d) / inn.ddg
             } else {
-                f64::NAN
+                (-inn.dg + d) / inn.ddg
             };
-            let guess = if nt > l && nt < h {
+            inn.u + step
+        } else {
+            f64::NAN
+        };
+        let mut x = if -out.g < inn.g { out } else { inn };
+        let newton = |x: &Eval, l: f64, h: f64| {
+            let nt = x.u - x.g / x.dg;
+            if nt > l && nt < h {
                 nt
             } else {
-                0.5 * (out.u + inn.u)
-            };
+                0.5 * (l + h)
+            }
+        };
+        let mut guess = if quadratic > l && quadratic < h {
+            quadratic
+        } else {
+            newton(&x, l, h)
+        };
+        let mut converged = false;
+        for _ in 0..60 {
             let moved = (guess - x.u).abs() * speed;
             x = self.eval(guess, seg, Self::warm(&x));
-
             if x.g <= 0.0 {
                 out = x;
             } else {
                 inn = x;
             }
-            if x.g.abs() <= 1e-15 * self.m || moved < 1e-14 || (h - l) * speed < 1e-14 {
+            // a root within ε changes U by O(ε³) and the forces by O(ε²): Newton's next
+            // step below 1e-5 of the interval is left untaken
+            let (l, h) = (out.u.min(inn.u), out.u.max(inn.u));
+            let next = (x.g / x.dg).abs() * speed;
+            if x.g.abs() <= 1e-15 * self.m
+                || next < 1e-5 * length
+                || moved < 1e-7 * length
+                || (h - l) * speed < 1e-14
+            {
+                converged = true;
                 break;
             }
+            guess = newton(&x, l, h);
         }
-        // Newton may close in from outside: its last point is the root (its rounding
-        // outside adds nothing, g clamped to 0); else the bracket's inner end
-        let mut end = if x.g.abs() <= 1e-12 * self.m { x } else { inn };
+        // Newton may close in from outside: its last point is the root (g clamped to
+        // 0, the sliver it leaves is O(ε³)); unconverged, the bracket's inner end
+        let mut end = if converged { x } else { inn };
         end.g = end.g.max(0.0);
         end
     }
 
     /// Where Y's nearest feature changes between a and b: the last evaluation with a's
-    /// feature and the first with another (bisection).
+    /// feature and the first with another (bisection to [`SWITCH_HALVINGS`]).
     fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
         let fa = a.foot.feature;
-        for _ in 0..45 {
+        for _ in 0..SWITCH_HALVINGS {
             let mid = 0.5 * (a.u + b.u);
             if !(mid > a.u && mid < b.u) {
                 break;
@@ -800,7 +1087,7 @@ impl Pass<'_, '_> {
     }
 
     /// Gauss nodes (u, du weight) on [l, r].
-    fn nodes_on(l: f64, r: f64) -> [(f64, f64); 4] {
+    fn nodes_on(l: f64, r: f64) -> [(f64, f64); NODES] {
         let (c, h) = (0.5 * (l + r), 0.5 * (r - l));
         GAUSS.map(|(x, w)| (c + h * x, h * w))
     }
@@ -835,21 +1122,19 @@ impl Pass<'_, '_> {
             return;
         }
         let nodes = Self::nodes_on(l.u, r.u);
-        let mut evals = [l; 4];
+        let mut evals = [l; NODES];
         let mut prev = l;
         for (k, &(u, _)) in nodes.iter().enumerate() {
             evals[k] = self.eval(u, seg, Self::warm(&prev));
             prev = evals[k];
         }
-        // a vertex of Y closer than a few interval lengths makes the distance a sharp
-        // hyperbola here (deep overlaps, a line passing near the other's corner or end):
-        // halve until the Gauss nodes resolve it
+        // a vertex of Y closer than a few interval lengths, or a piece curved more
+        // sharply, makes the distance a sharp hyperbola here (deep overlaps, a line
+        // passing near the other's corner or end, a flat face against a squircle's
+        // corner): halve until the Gauss nodes resolve it
         if grade > 0 {
             let chord = super::norm(r.jet.p[0] - l.jet.p[0], r.jet.p[1] - l.jet.p[1]);
-            let sharp = evals
-                .iter()
-                .chain([&l, &r])
-                .any(|e| matches!(e.foot.feature, Feature::Vertex(_)) && e.foot.dist < 4.0 * chord);
+            let sharp = evals.iter().chain([&l, &r]).any(|e| e.bend * chord > SHARP);
             if sharp {
                 let mid = self.eval(0.5 * (l.u + r.u), seg, Self::warm(&l));
                 self.integrate(l, mid, seg, splits, grade - 1, comp);
@@ -861,42 +1146,52 @@ impl Pass<'_, '_> {
             let mut last = l;
             for e in evals.iter().chain(std::iter::once(&r)) {
                 if e.foot.feature != last.foot.feature {
-                    // the integrand is kinked where the feature changes: split there
-                    // (the rounding-size gap between the two sides is left out)
+                    // the integrand is kinked where the feature changes: split there,
+                    // the gap between the two sides by the trapezoid rule (the
+                    // integrand is continuous across it: an error of O(gap²))
                     let (a, b) = self.switch(last, *e, seg);
                     self.integrate(l, a, seg, splits - 1, grade, comp);
+                    let half = 0.5 * (b.u - a.u);
+                    self.push_node(&a, half, seg, comp);
+                    self.push_node(&b, half, seg, comp);
                     self.integrate(b, r, seg, splits - 1, grade, comp);
                     return;
                 }
                 last = *e;
             }
         }
+        comp.depth = comp.depth.max(interpolated_peak(&l, &evals, &r));
         for (e, &(_, w)) in evals.iter().zip(&nodes) {
-            if e.g <= 0.0 {
-                continue;
-            }
-            let (xp, yp) = (e.jet.p, e.foot.jet.p);
-            let (a_point, b_point) = if self.x_is_a { (xp, yp) } else { (yp, xp) };
-            let d = sub(b_point, a_point);
-            let len = super::norm(d[0], d[1]);
-            if len == 0.0 {
-                continue;
-            }
-            comp.nodes.push(Node {
-                a_point,
-                b_point,
-                dir: [d[0] / len, d[1] / len],
-                depth: e.g,
-                weight: w * dot(e.jet.d1, e.jet.d1).sqrt() * self.weight,
-            });
-            let (sa, sb) = if self.x_is_a {
-                (seg, e.foot.seg)
-            } else {
-                (e.foot.seg, seg)
-            };
-            push_seg(&mut comp.segs_a, sa);
-            push_seg(&mut comp.segs_b, sb);
+            self.push_node(e, w, seg, comp);
         }
+    }
+
+    /// One quadrature node at `e` with parameter weight `w` (nothing where g ≤ 0).
+    fn push_node(&self, e: &Eval, w: f64, seg: i64, comp: &mut Component) {
+        if e.g <= 0.0 || w <= 0.0 {
+            return;
+        }
+        let (xp, yp) = (e.jet.p, e.foot.jet.p);
+        let (a_point, b_point) = if self.x_is_a { (xp, yp) } else { (yp, xp) };
+        let d = sub(b_point, a_point);
+        let len = super::norm(d[0], d[1]);
+        if len == 0.0 {
+            return;
+        }
+        comp.nodes.push(Node {
+            a_point,
+            b_point,
+            dir: [d[0] / len, d[1] / len],
+            depth: e.g,
+            weight: w * dot(e.jet.d1, e.jet.d1).sqrt() * self.weight,
+        });
+        let (sa, sb) = if self.x_is_a {
+            (seg, e.foot.seg)
+        } else {
+            (e.foot.seg, seg)
+        };
+        push_seg(&mut comp.segs_a, sa);
+        push_seg(&mut comp.segs_b, sb);
     }
 
     fn root_slope(&self, e: &Eval, comp: &mut Component) {
@@ -929,49 +1224,51 @@ impl Pass<'_, '_> {
             }
         };
         let (s0, s1) = (slope(&e0, true), slope(&e1, false));
-        let inner = if s0 > 0.0 && s1 < 0.0 {
-            Some(self.extremum(e0, e1, seg, 1.0))
-        } else if s0 < 0.0 && s1 > 0.0 && e0.g > 0.0 && e1.g > 0.0 {
-            Some(self.extremum(e0, e1, seg, -1.0))
-        } else {
-            None
-        };
-        let peak = [Some(e0), inner, Some(e1)]
-            .into_iter()
-            .flatten()
-            .map(|e| e.g)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if peak <= 0.0 {
-            *open = false;
-            return;
+        // the intervals of the segment where g > 0 (g has at most one extremum inside:
+        // a maximum where g' falls through 0, a minimum where it rises)
+        let mut parts: [Option<(Eval, Eval)>; 2] = [None, None];
+        // a maximum inside where both ends are out: the overlap, if any, is around it
+        let top = (s0 > 0.0 && s1 < 0.0 && e0.g <= 0.0 && e1.g <= 0.0)
+            .then(|| self.extremum(e0, e1, seg, 1.0));
+        let peak = top.map_or(e0.g.max(e1.g), |t| t.g);
+        match (e0.g > 0.0, e1.g > 0.0) {
+            (true, true) => {
+                let low = (s0 < 0.0 && s1 > 0.0).then(|| self.extremum(e0, e1, seg, -1.0));
+                match low.filter(|m| m.g <= 0.0) {
+                    // a dip below zero: two overlaps
+                    Some(m) => {
+                        parts = [
+                            Some((e0, self.root(m, e0, seg))),
+                            Some((self.root(m, e1, seg), e1)),
+                        ]
+                    }
+                    None => parts[0] = Some((e0, e1)),
+                }
+            }
+            (true, false) => parts[0] = Some((e0, self.root(e1, e0, seg))),
+            (false, true) => parts[0] = Some((self.root(e0, e1, seg), e1)),
+            (false, false) => {
+                if let Some(top) = top.filter(|t| t.g > 0.0) {
+                    parts[0] = Some((self.root(e0, top, seg), self.root(e1, top, seg)));
+                }
+            }
         }
         let mut continuing = *open && e0.g > 0.0;
-        let knots: Vec<Eval> = [Some(e0), inner, Some(e1)].into_iter().flatten().collect();
-        for w in knots.windows(2) {
-            let (l, r) = (w[0], w[1]);
-            if r.u <= l.u || (l.g <= 0.0 && r.g <= 0.0) {
-                continue;
-            }
+        for (l, r) in parts.into_iter().flatten() {
             if !continuing {
                 comps.push(Component::default());
             }
             let comp = comps.last_mut().expect("pushed");
-            comp.depth = comp.depth.max(l.g).max(r.g);
-            let (l, r) = match (l.g > 0.0, r.g > 0.0) {
-                (true, true) => (l, r),
-                (false, true) => {
-                    let root = self.root(l, r, seg);
-                    self.root_slope(&root, comp);
-                    (root, r)
+            for end in [&l, &r] {
+                // a root of g, not the segment's end: it moves out as the patch deepens
+                if end.u != e0.u && end.u != e1.u {
+                    self.root_slope(end, comp);
                 }
-                _ => {
-                    let root = self.root(r, l, seg);
-                    self.root_slope(&root, comp);
-                    (l, root)
-                }
-            };
+            }
             self.integrate(l, r, seg, SPLITS, GRADE, comp);
-            // a minimum below zero ends this component; the rise starts the next
+            // the extremum that started it, if it was searched
+            comp.depth = comp.depth.max(peak.min(self.m));
+            // a dip below zero ends this component; the rise starts the next
             continuing = r.g > 0.0;
         }
         *open = e1.g > 0.0;
@@ -1024,11 +1321,13 @@ fn integrate_pair(
         let mut open = false;
         let mut last: Option<i64> = None;
         let mut k = 0;
+        // the pieces of Y among the current segment's candidates (one buffer for all)
+        let mut seen: Vec<u32> = Vec::new();
         while k < list.len() {
             let seg = list[k].0;
             let mut end = k;
             pass.cands.clear();
-            let mut seen: Vec<u32> = Vec::new();
+            seen.clear();
             while end < list.len() && list[end].0 == seg {
                 let id = y.piece_id(y.piece(list[end].1));
                 if !seen.contains(&id) {
