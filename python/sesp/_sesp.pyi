@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 DEFAULT_TOLERANCE: float
 __version__: str
+RELAXERS: tuple[str, ...]
 
 class NativeShape:
     @staticmethod

@@ -44,7 +44,8 @@ from .dispersion import disperse
 from .errors import Interrupted, ParameterError
 from .shape import Shape
 
-RELAXERS = ("auto", "fire", "fire-mass", "overdamped", "lbfgs")
+#: the relaxer names a run accepts ("auto" first), from the engine's one list
+RELAXERS = tuple(_sesp.RELAXERS)
 #: the transitions a run can stop after, in the order the compression meets them
 UNTIL = ("onset", "rlp", "rcp")
 #: Largest friction coefficient (the engine's ``dynamics::MAX_FRICTION``): beyond
@@ -429,10 +430,12 @@ def pack(
             0.74 of the stability bound; larger is faster, see docs/accuracy_packing.md).
             For ``"fire-mass"`` the cap itself in its mass-weighted units, where every
             network is stable below √2 (1.0 is 0.71 of that bound).
-        stall_window: a guard against endless relaxations: one stops as *stalled*
-            (row column ``stalled``, and ``converged`` false: never counted as at rest,
-            jammed or a transition) when over this many steps its worst residual has
-            not halved and its energy changed by less than 1e-4 of itself; 0 never.
+        stall_window: a guard against relaxations that cannot reach rest: one stops
+            as *stalled* (row column ``stalled``, and ``converged`` false: never
+            counted as at rest, jammed or a transition) when over this many steps its
+            energy changed by less than 1e-4 of itself and its worst residual fell too
+            slowly to reach ``tolerance`` within ``max_steps``; 0 never. A slow
+            relaxation is not cut short.
         rigidity: find rigid clusters in every relaxed state and locate RLP: True or
             ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
             the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for

@@ -14,8 +14,9 @@ use numpy::{
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict, PyTuple};
 use sesp_core::analysis;
+use sesp_core::dynamics::Relaxer;
 use sesp_core::geometry::{self, PeriodicBox, Pose, Shape, ShapeKind};
 use sesp_core::rigidity::ContactBar;
 use sesp_core::sampling::{self, Keep, PairwiseSpec, Sampler};
@@ -1012,7 +1013,7 @@ fn pack<'py>(
     friction: f64,
     until: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use sesp_core::dynamics::{PackSpec, RelaxSpec, Relaxer, Until};
+    use sesp_core::dynamics::{PackSpec, RelaxSpec, Until};
     let until = match until {
         "onset" => Until::Onset,
         "rlp" => Until::Rlp,
@@ -1026,14 +1027,7 @@ fn pack<'py>(
             ))
         }
     };
-    let relaxer = Relaxer::named(relaxer, friction).ok_or_else(|| {
-        param(
-            py,
-            "relaxer",
-            format!("{relaxer:?}"),
-            "one of \"auto\", \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
-        )
-    })?;
+    let relaxer = relaxer_named(py, relaxer, friction)?;
     let p = self::poses(py, "poses", &poses)?;
     let bx = PeriodicBox::new(r#box.0, r#box.1).map_err(|e| to_py(py, e))?;
     let owned: Vec<Shape> = shapes.iter().map(|s| (*s.inner).clone()).collect();
@@ -1178,19 +1172,31 @@ fn available_memory() -> Option<u64> {
     sesp_core::memory::available()
 }
 
+/// Every relaxer name a run accepts, `"auto"` first, from the core's one list.
+fn relaxer_names() -> Vec<&'static str> {
+    std::iter::once(Relaxer::AUTO)
+        .chain(Relaxer::NAMES.iter().map(|&(name, _)| name))
+        .collect()
+}
+
+/// The relaxer called `name` (`"auto"` resolved for `friction`), or the error that
+/// lists the names.
+fn relaxer_named(py: Python<'_>, name: &str, friction: f64) -> PyResult<Relaxer> {
+    Relaxer::named(name, friction).ok_or_else(|| {
+        let choices: Vec<String> = relaxer_names().iter().map(|n| format!("{n:?}")).collect();
+        param(
+            py,
+            "relaxer",
+            format!("{name:?}"),
+            &format!("one of {}", choices.join(", ")),
+        )
+    })
+}
+
 /// The relaxer a run with `relaxer` and `friction` uses (`"auto"` resolved), by name.
 #[pyfunction]
 fn relaxer_for(py: Python<'_>, relaxer: &str, friction: f64) -> PyResult<&'static str> {
-    sesp_core::dynamics::Relaxer::named(relaxer, friction)
-        .map(sesp_core::dynamics::Relaxer::name)
-        .ok_or_else(|| {
-            param(
-                py,
-                "relaxer",
-                format!("{relaxer:?}"),
-                "one of \"auto\", \"fire\", \"fire-mass\", \"overdamped\", \"lbfgs\"",
-            )
-        })
+    relaxer_named(py, relaxer, friction).map(Relaxer::name)
 }
 
 /// Number of threads in the global rayon pool.
@@ -1219,6 +1225,7 @@ fn _sesp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(relaxer_for, m)?)?;
     m.add_function(wrap_pyfunction!(available_memory, m)?)?;
+    m.add("RELAXERS", PyTuple::new(m.py(), relaxer_names())?)?;
     m.add("MEMORY_SHARE", sesp_core::memory::SHARE)?;
     m.add("DEFAULT_TOLERANCE", geometry::DEFAULT_TOLERANCE)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

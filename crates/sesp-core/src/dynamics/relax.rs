@@ -80,9 +80,13 @@ impl Relaxer {
         }
     }
 
-    /// The relaxer called `name`, or `"auto"`: [`Relaxer::default_for`] `friction`.
+    /// The name that leaves the choice to the run's friction ([`Relaxer::default_for`]).
+    pub const AUTO: &'static str = "auto";
+
+    /// The relaxer called `name`, or [`Relaxer::AUTO`]: [`Relaxer::default_for`]
+    /// `friction`.
     pub fn named(name: &str, friction: f64) -> Option<Relaxer> {
-        if name == "auto" {
+        if name == Self::AUTO {
             return Some(Relaxer::default_for(friction));
         }
         Self::NAMES
@@ -96,7 +100,8 @@ impl Relaxer {
         Self::NAMES
             .iter()
             .find(|(_, r)| *r == self)
-            .map_or("fire", |&(n, _)| n)
+            .map(|&(n, _)| n)
+            .expect("every relaxer is in NAMES")
     }
 }
 
@@ -127,9 +132,10 @@ pub struct RelaxSpec {
     /// restarts; the measured cost and effect are in docs/accuracy_packing.md.
     pub dt_factor: f64,
     /// A relaxation is *stalled*, and stops unconverged, when over this many steps its
-    /// worst residual (force, torque / R, over the mean force) has not halved and its
-    /// energy has changed by less than 1e-4 of itself (0: never): a guard against
-    /// endless runs, whose states are not at rest and are never counted as such.
+    /// energy has changed by less than 1e-4 of itself and its worst residual (force,
+    /// torque / R, over the mean force) has fallen too slowly to reach `tolerance`
+    /// within `max_steps` (0: never): a guard against runs that cannot reach rest,
+    /// whose states are never counted as at rest. A slow relaxation is not cut.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -212,10 +218,16 @@ fn residual(f: &Forces, r: &[f64]) -> f64 {
     worst / f.mean_force.max(f64::MIN_POSITIVE)
 }
 
-/// Watches a relaxation for a stall: no halving of the residual and no relative
-/// energy change of 1e-4 over `window` steps.
+/// Watches a relaxation for a stall. Every `window` steps it compares the best residual
+/// with the best one window earlier: a relaxation is stalled when its energy changed by
+/// less than 1e-4 of itself and, at the rate the residual fell over the window, it
+/// would not reach `tolerance` within the steps it has left (`max_steps`). A slow
+/// relaxation near the onset is thus given its steps, and only one that cannot reach
+/// rest is cut short.
 struct Stall {
     window: u64,
+    tolerance: f64,
+    max_steps: u64,
     since: u64,
     energy: f64,
     best: f64,
@@ -223,9 +235,11 @@ struct Stall {
 }
 
 impl Stall {
-    fn new(window: u64) -> Self {
+    fn new(spec: &RelaxSpec) -> Self {
         Stall {
-            window,
+            window: spec.stall_window,
+            tolerance: spec.tolerance,
+            max_steps: spec.max_steps,
             since: 0,
             energy: f64::NAN,
             best: f64::INFINITY,
@@ -247,9 +261,23 @@ impl Stall {
             return false;
         }
         let flat = (f.energy - self.energy).abs() <= 1e-4 * self.energy;
-        let stuck = self.best > 0.5 * self.at_start;
+        let hopeless = self.windows_to_rest() * self.window as f64
+            > self.max_steps.saturating_sub(steps) as f64;
         (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
-        flat && stuck
+        flat && hopeless
+    }
+
+    /// Windows the residual needs to fall to the tolerance at this window's rate
+    /// (infinite where it did not fall).
+    fn windows_to_rest(&self) -> f64 {
+        let rate = self.best / self.at_start;
+        if self.best <= self.tolerance {
+            0.0
+        } else if rate < 1.0 {
+            (self.tolerance / self.best).ln() / rate.ln()
+        } else {
+            f64::INFINITY
+        }
     }
 }
 
@@ -478,7 +506,7 @@ pub fn relax_from(
     tan.springs = springs;
     tan.strain = 0.0;
     let mut steps = 0u64;
-    let mut stall = Stall::new(spec.stall_window);
+    let mut stall = Stall::new(spec);
     let mut stalled = false;
     let mut relaxer = spec.relaxer;
     if relaxer == Relaxer::Lbfgs {
@@ -785,27 +813,37 @@ mod tests {
     }
 
     #[test]
-    fn stall_needs_flat_energy_and_a_stuck_residual() {
+    fn stall_needs_flat_energy_and_a_residual_that_cannot_reach_rest() {
         let r = [1.0];
-        // flat energy, residual stuck at 2: stalled at the end of the second window
-        let mut s = Stall::new(100);
-        let hits: Vec<u64> = (0..=300)
-            .filter(|&k| s.update(k, &forces(1.0 + 1e-8 * k as f64, 2.0), &r))
-            .collect();
-        assert_eq!(hits, vec![100, 200, 300]);
+        let guard = |window: u64, max_steps: u64| {
+            Stall::new(&RelaxSpec {
+                stall_window: window,
+                max_steps,
+                ..spec(Relaxer::Fire)
+            })
+        };
+        let hits = |s: &mut Stall, residual: &dyn Fn(f64) -> f64, energy: &dyn Fn(f64) -> f64| {
+            (0..=300)
+                .filter(|&k| s.update(k, &forces(energy(k as f64), residual(k as f64)), &r))
+                .collect::<Vec<u64>>()
+        };
+        let flat = |k: f64| 1.0 + 1e-8 * k;
+        // flat energy, residual stuck at 2: stalled at the end of every window
+        let stuck = hits(&mut guard(100, 10_000), &|_| 2.0, &flat);
+        assert_eq!(stuck, vec![100, 200, 300]);
         // energy still falling by 1e-3 per window: never stalled
-        let mut s = Stall::new(100);
-        assert!(!(0..=1000).any(|k| s.update(k, &forces(1.0 - 1e-5 * k as f64, 2.0), &r)));
-        // flat energy but the residual halves every window: never stalled
-        let mut s = Stall::new(100);
-        assert!(!(0..=1000).any(|k| s.update(
-            k,
-            &forces(1.0, 2.0 * 0.25f64.powf(k as f64 / 100.0)),
-            &r
-        )));
+        let falling = hits(&mut guard(100, 10_000), &|_| 2.0, &|k| 1.0 - 1e-5 * k);
+        assert!(falling.is_empty());
+        // residual falling 10 % per window: rest (1e-4) in 94 windows. Slow, not stuck,
+        // where the budget allows it; stalled where it does not.
+        let slow = |k: f64| 2.0 * 0.9f64.powf(k / 100.0);
+        assert!(hits(&mut guard(100, 1_000_000), &slow, &flat).is_empty());
+        assert_eq!(
+            hits(&mut guard(100, 5_000), &slow, &flat),
+            vec![100, 200, 300]
+        );
         // window 0: off
-        let mut s = Stall::new(0);
-        assert!(!(0..=1000).any(|k| s.update(k, &forces(1.0, 2.0), &r)));
+        assert!(hits(&mut guard(0, 10_000), &|_| 2.0, &flat).is_empty());
     }
 
     /// 30 bodies piled in a corner: deep overlaps, some nearly coincident.
