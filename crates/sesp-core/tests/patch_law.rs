@@ -236,3 +236,45 @@ fn forces_do_not_depend_on_the_search_sampling() {
         assert!(df < 1e-6 && dt < 1e-6, "{name}: {df} {dt}");
     }
 }
+
+#[test]
+fn an_overlap_where_the_nearest_cusp_arm_changes_is_integrated_whole() {
+    // Two thick n = 0.5 halves (t = 0.2) of a packing that stalled past jamming: along
+    // one segment of b's coarse polyline (tolerance 1e-3), near its cusp, a's nearest
+    // arm gives way to the other and the depth falls nearly to zero and rises again.
+    // Taken as one span with one extremum, the root search stopped at the dip and lost
+    // the hump beyond it: the energy dropped by 8 % as the overlap split in two, the
+    // relaxation chattered across the jump and never reached rest. Along the path
+    // through the split, the coarse search now gives the fine one's energy and force.
+    let coarse = Shape::sesp(0.5, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
+    let fine = coarse.with_tolerance(1e-5).unwrap();
+    let from = (
+        Pose::new(0.0, 0.0, 0.320_127_445_651_660_4),
+        Pose::new(0.319_835_328, 0.755_733_420, 2.559_309_977_577_844),
+    );
+    let to = (
+        Pose::new(0.0, 0.0, 0.320_126_973_445_244_77),
+        Pose::new(0.319_836_651, 0.755_732_827, 2.559_311_689_750_777_5),
+    );
+    let mid = |s: f64, p: &Pose, q: &Pose| {
+        Pose::new(
+            p.x + s * (q.x - p.x),
+            p.y + s * (q.y - p.y),
+            p.angle + s * (q.angle - p.angle),
+        )
+    };
+    let mut split = false;
+    for k in 0..=20 {
+        let s = k as f64 / 20.0;
+        let (pa, pb) = (mid(s, &from.0, &to.0), mid(s, &from.1, &to.1));
+        split |= patches(&coarse, &pa, &coarse, &pb, None).unwrap().len() == 2;
+        let (ec, fc, _) = totals(&coarse, &pa, &coarse, &pb);
+        let (ef, ff, _) = totals(&fine, &pa, &fine, &pb);
+        let df = (fc[0] - ff[0]).hypot(fc[1] - ff[1]) / ff[0].hypot(ff[1]);
+        assert!(
+            (ec - ef).abs() < 1e-6 * ef && df < 1e-6,
+            "{s}: {ec} {ef} {df}"
+        );
+    }
+    assert!(split, "the path no longer crosses the split");
+}

@@ -1151,9 +1151,7 @@ impl Pass<'_, '_> {
                     // integrand is continuous across it: an error of O(gap²))
                     let (a, b) = self.switch(last, *e, seg);
                     self.integrate(l, a, seg, splits - 1, grade, comp);
-                    let half = 0.5 * (b.u - a.u);
-                    self.push_node(&a, half, seg, comp);
-                    self.push_node(&b, half, seg, comp);
+                    self.push_gap(&a, &b, seg, comp);
                     self.integrate(b, r, seg, splits - 1, grade, comp);
                     return;
                 }
@@ -1164,6 +1162,14 @@ impl Pass<'_, '_> {
         for (e, &(_, w)) in evals.iter().zip(&nodes) {
             self.push_node(e, w, seg, comp);
         }
+    }
+
+    /// The gap [a, b] left by the bisection around a change of Y's nearest feature, by
+    /// the trapezoid rule (the integrand is continuous across it: an error of O(gap²)).
+    fn push_gap(&self, a: &Eval, b: &Eval, seg: i64, comp: &mut Component) {
+        let half = 0.5 * (b.u - a.u);
+        self.push_node(a, half, seg, comp);
+        self.push_node(b, half, seg, comp);
     }
 
     /// One quadrature node at `e` with parameter weight `w` (nothing where g ≤ 0).
@@ -1206,14 +1212,47 @@ impl Pass<'_, '_> {
     fn segment(&mut self, seg: i64, comps: &mut Vec<Component>, open: &mut bool) {
         let e0 = self.vertex_eval(seg, seg);
         let e1 = self.vertex_eval(seg + 1, seg);
-        // g on the segment is taken to have at most one extremum inside (segments are
-        // short against every curvature): a maximum where g' falls through 0, a minimum
+        let chord = super::norm(e1.jet.p[0] - e0.jet.p[0], e1.jet.p[1] - e0.jet.p[1]);
+        self.speed = (chord / (e1.u - e0.u)).max(1e-300);
+        self.spans(e0, e1, seg, SPLITS, comps, open);
+    }
+
+    /// [`Pass::span`] on [e0, e1], split first where Y's nearest feature changes (at
+    /// most `splits` times). There g is the larger of two smooth depths (one arm of a
+    /// cusp gives way to the other, a face to its end) and can fall and rise again
+    /// across the change: more extrema than one span holds. The bisection's gap
+    /// between two sides is integrated by the trapezoid rule, as in `integrate`.
+    fn spans(
+        &mut self,
+        e0: Eval,
+        e1: Eval,
+        seg: i64,
+        splits: u32,
+        comps: &mut Vec<Component>,
+        open: &mut bool,
+    ) {
+        if splits == 0 || e0.foot.feature == e1.foot.feature {
+            self.span(e0, e1, seg, comps, open);
+            return;
+        }
+        let (a, b) = self.switch(e0, e1, seg);
+        self.span(e0, a, seg, comps, open);
+        if *open && b.g > 0.0 {
+            self.push_gap(&a, &b, seg, comps.last_mut().expect("open"));
+        }
+        *open = *open && b.g > 0.0;
+        self.spans(b, e1, seg, splits - 1, comps, open);
+    }
+
+    /// The overlap on [e0, e1] of X's segment `seg`, on which Y's nearest feature is one
+    /// (or changes without a kink of g), continuing the last of `comps` when `open`.
+    fn span(&mut self, e0: Eval, e1: Eval, seg: i64, comps: &mut Vec<Component>, open: &mut bool) {
+        // g on a span is taken to have at most one extremum inside (segments are short
+        // against every curvature): a maximum where g' falls through 0, a minimum
         // where it rises
         // At a corner or cusp the parametric angle's speed vanishes and so does g': the
         // slope just inside has the sign of g'' there (g ≈ g₀ + ½ g'' Δu²)
-        let chord = super::norm(e1.jet.p[0] - e0.jet.p[0], e1.jet.p[1] - e0.jet.p[1]);
-        let mean_speed = (chord / (e1.u - e0.u)).max(1e-300);
-        self.speed = mean_speed;
+        let mean_speed = self.speed;
         let slope = |e: &Eval, lower: bool| {
             if dot(e.jet.d1, e.jet.d1).sqrt() > 1e-9 * mean_speed {
                 e.dg
