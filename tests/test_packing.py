@@ -285,6 +285,19 @@ def test_too_few_particles_end_the_run_instead_of_raising():
     assert side >= 4 * sesp.Shape.sesp(2, np.pi, thickness=0.2).bounding_radius * 0.999
 
 
+def _assert_at_rest_with_a_backbone(run):
+    """Every accepted increment at rest by the force criterion and none stalled; the
+    onset found, no later than RCP; every jammed state with fewer than half its bodies
+    rattlers. Returns the jammed rows."""
+    t = run.table
+    assert t["converged"].all(), t.filter(~t["converged"])["phi", "steps", "stalled"]
+    assert not t["stalled"].any()
+    assert np.isfinite(run.onset) and run.onset <= run.rcp, (run.onset, run.rcp)
+    jammed = t.filter(t["jammed"])
+    assert jammed.height > 0 and (jammed["rattler_fraction"] < 0.5).all()
+    return jammed
+
+
 @pytest.mark.slow
 def test_flat_faced_chevrons_relax_to_rest_at_every_increment():
     """n = 1 (straight faces): under point contacts a face pressed on a face had no
@@ -294,12 +307,30 @@ def test_flat_faced_chevrons_relax_to_rest_at_every_increment():
     fires, and the onset comes before RCP with a backbone of non-rattlers."""
     chevron = sesp.Shape.sesp(1, "180deg", 0.3)
     run = sesp.pack(chevron, 16, seed=0, progress=False)
-    t = run.table
-    assert t["converged"].all()
-    assert not t["stalled"].any()
+    _assert_at_rest_with_a_backbone(run)
     assert 0.4 < run.onset < run.rcp < 0.7, (run.onset, run.rcp)
-    jammed = t.filter(t["jammed"])
-    assert jammed.height > 0 and (jammed["rattler_fraction"] < 0.5).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [0.5, 1, 8], ids=lambda n: f"n={n:g}")
+def test_faces_and_cusps_relax_to_rest_at_every_increment(n):
+    """64 half-shapes (psi = pi, t = 0.2) of cusps (n = 0.5), straight faces (n = 1) and
+    squircle sides (n = 8), compressed to RCP with the default relaxer: every accepted
+    increment is at rest by the force criterion, none stalled; the onset comes no later
+    than RCP, and a jammed state has a backbone (fewer than half its bodies rattlers)."""
+    run = sesp.pack(sesp.Shape.sesp(n, math.pi, 0.2), 64, seed=1, progress=False)
+    _assert_at_rest_with_a_backbone(run)
+
+
+@pytest.mark.slow
+def test_closed_squircles_jam_with_a_backbone():
+    """Closed squircle rings (n = 8, psi = 0) press side to side. On point contacts each
+    face gave one contact, every body was a rattler and the run ended with no onset; on
+    the patch law a face contact counts two bars, so the jammed state has a backbone
+    and every row is at rest."""
+    run = sesp.pack(sesp.Shape.sesp(8, 0.0, 0.1), 32, seed=1, phi_start=0.05, progress=False)
+    jammed = _assert_at_rest_with_a_backbone(run)
+    assert (jammed["z_nonrattler"] >= 3.0).all()
 
 
 def test_frames_at_chosen_increments():
