@@ -1,6 +1,6 @@
 //! Criterion group `patch`: the elastic-foundation contact law on shallow overlaps
 //! (surface distance between −0.01 and 0, the depths of a packing near jamming) for
-//! n ∈ {0.5, 1, 2, 8}, ψ ∈ {0, π}, at the search tolerance `pack` uses (1e-3); the
+//! n ∈ {0.5, 1, 2, 8, 50}, ψ ∈ {0, π}, at the search tolerance `pack` uses (1e-3); the
 //! Hertz disk pair beside them. One element = one pair of placed shapes, every patch
 //! of it (search, integration, assembly); the point contacts of the depth peaks
 //! beside each, measured in the same run.
@@ -47,7 +47,7 @@ fn bench_patch(c: &mut Criterion) {
     let mut g = c.benchmark_group("patch");
     let origin = Pose::default();
     let mut cases: Vec<(String, Shape)> = vec![("disk".into(), Shape::disk(0.5).unwrap())];
-    for n in [0.5, 1.0, 2.0, 8.0] {
+    for n in [0.5, 1.0, 2.0, 8.0, 50.0] {
         for (psi, label) in [(0.0, "0"), (PI, "pi")] {
             let s = Shape::sesp(n, psi, 0.1, None, 1.0, Some(1e-3)).unwrap();
             cases.push((format!("n={n}/psi={label}"), s));

@@ -278,3 +278,34 @@ fn an_overlap_where_the_nearest_cusp_arm_changes_is_integrated_whole() {
     }
     assert!(split, "the path no longer crosses the split");
 }
+
+#[test]
+fn an_overlap_near_both_sides_of_a_sharp_corner_is_found_from_each() {
+    // Two n = 50 halves (t = 0.2) of a packing that stalled past jamming: b's end lies
+    // about as near to a's line on either side of a's corner. The search kept one
+    // candidate segment of a's one smooth piece, the nearer by the polyline; a 1e-9
+    // move swapped it, the projection from it stopped on its own side of the corner,
+    // and the energy jumped by 46 % (a patch grew from length 0.047 to 0.085). Every
+    // basin of a bent piece is now searched: the energy is continuous and equals that of
+    // the fine sampling, and forces are −∇U.
+    let coarse = Shape::sesp(50.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
+    let fine = coarse.with_tolerance(1e-5).unwrap();
+    let pb = Pose::new(
+        3.162_475_679_411_893_6,
+        1.982_637_620_266_264,
+        4.139_117_061_618_291,
+    );
+    let at = |dy: f64| {
+        Pose::new(
+            3.735_887_580_827_231_6,
+            1.375_386_167_742_887_4 + dy,
+            -0.562_952_775_001_855_1,
+        )
+    };
+    let (e0, _, _) = totals(&coarse, &at(0.0), &coarse, &pb);
+    let (e1, _, _) = totals(&coarse, &at(1e-9), &coarse, &pb);
+    let (ef, _, _) = totals(&fine, &at(0.0), &fine, &pb);
+    assert!((e1 - e0).abs() < 1e-4 * e0, "jump {e0} → {e1}");
+    assert!((e0 - ef).abs() < 1e-3 * ef, "coarse {e0} against fine {ef}");
+    check("n = 50 corner", &coarse, &at(0.0), &coarse, &pb, 1e-4);
+}

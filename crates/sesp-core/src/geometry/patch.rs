@@ -394,6 +394,16 @@ impl<'a> Line<'a> {
         }
         k
     }
+
+    /// Segments between segments a and b (around a closed line the shorter way).
+    fn seg_gap(&self, a: i64, b: i64) -> i64 {
+        if self.closed {
+            let d = (a - b).rem_euclid(self.nseg);
+            d.min(self.nseg - d)
+        } else {
+            (a - b).abs()
+        }
+    }
 }
 
 /// What a point's nearest place on a line is: inside a smooth piece (its id) on one side
@@ -454,6 +464,12 @@ const NUDGE: f64 = 1e-12;
 
 /// Segments either side of the current one that a projection step may cross.
 const WINDOW: i64 = 4;
+
+/// Segments of Y apart beyond which two feet on one piece are taken to lie in different
+/// basins of the distance: a sharply bent piece (the corners of n = 50) can hold a
+/// nearest point on each side of its bend, and a projection from one does not reach
+/// the other.
+const BASIN: i64 = 2 * WINDOW;
 
 impl Line<'_> {
     /// The nearest point to P on the piece holding segment `seg`: Newton on the squared
@@ -860,7 +876,8 @@ struct Pass<'l, 'a> {
     weight: f64,
     x_is_a: bool,
     /// Y's candidate segments for the current X segment: the nearest hit of each of Y's
-    /// pieces, nearest first.
+    /// pieces and of each basin of a bent piece (hits [`BASIN`] segments apart), nearest
+    /// first.
     cands: Vec<i64>,
     /// Evaluations at X's vertices, shared by the segments either side.
     cache: Vec<(i64, Eval)>,
@@ -880,15 +897,15 @@ impl Pass<'_, '_> {
                 foot = Some(f);
             }
         };
-        let first = match warm {
-            Some(w) => {
-                consider(self.y.project(jet.p, w.seg, Some(&w)));
-                Some(self.y.piece_id(self.y.piece(w.seg)))
-            }
-            None => None,
-        };
+        // a warm start stands for the candidates of its piece within its basin
+        let first = warm.map(|w| {
+            consider(self.y.project(jet.p, w.seg, Some(&w)));
+            (self.y.piece_id(self.y.piece(w.seg)), w.seg)
+        });
         for &c in &self.cands {
-            if Some(self.y.piece_id(self.y.piece(c))) == first {
+            if first.is_some_and(|(id, ws)| {
+                self.y.piece_id(self.y.piece(c)) == id && self.y.seg_gap(c, ws) <= BASIN
+            }) {
                 continue;
             }
             consider(self.y.project(jet.p, c, None));
@@ -1067,17 +1084,24 @@ impl Pass<'_, '_> {
         end
     }
 
+    /// Whether two feet are on the same feature of Y, and on a piece in the same basin
+    /// ([`BASIN`]): g is smooth between them, and kinked where this changes.
+    fn same_feature(&self, a: &Foot, b: &Foot) -> bool {
+        a.feature == b.feature
+            && (matches!(a.feature, Feature::Vertex(_)) || self.y.seg_gap(a.seg, b.seg) <= BASIN)
+    }
+
     /// Where Y's nearest feature changes between a and b: the last evaluation with a's
     /// feature and the first with another (bisection to [`SWITCH_HALVINGS`]).
     fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
-        let fa = a.foot.feature;
+        let fa = a.foot;
         for _ in 0..SWITCH_HALVINGS {
             let mid = 0.5 * (a.u + b.u);
             if !(mid > a.u && mid < b.u) {
                 break;
             }
             let e = self.eval(mid, seg, Self::warm(&a));
-            if e.foot.feature == fa {
+            if self.same_feature(&e.foot, &fa) {
                 a = e;
             } else {
                 b = e;
@@ -1145,7 +1169,7 @@ impl Pass<'_, '_> {
         if splits > 0 {
             let mut last = l;
             for e in evals.iter().chain(std::iter::once(&r)) {
-                if e.foot.feature != last.foot.feature {
+                if !self.same_feature(&e.foot, &last.foot) {
                     // the integrand is kinked where the feature changes: split there,
                     // the gap between the two sides by the trapezoid rule (the
                     // integrand is continuous across it: an error of O(gap²))
@@ -1231,7 +1255,7 @@ impl Pass<'_, '_> {
         comps: &mut Vec<Component>,
         open: &mut bool,
     ) {
-        if splits == 0 || e0.foot.feature == e1.foot.feature {
+        if splits == 0 || self.same_feature(&e0.foot, &e1.foot) {
             self.span(e0, e1, seg, comps, open);
             return;
         }
@@ -1360,18 +1384,22 @@ fn integrate_pair(
         let mut open = false;
         let mut last: Option<i64> = None;
         let mut k = 0;
-        // the pieces of Y among the current segment's candidates (one buffer for all)
-        let mut seen: Vec<u32> = Vec::new();
+        // (piece, segment) of the current segment's candidates (one buffer for all)
+        let mut seen: Vec<(u32, i64)> = Vec::new();
         while k < list.len() {
             let seg = list[k].0;
             let mut end = k;
             pass.cands.clear();
             seen.clear();
             while end < list.len() && list[end].0 == seg {
-                let id = y.piece_id(y.piece(list[end].1));
-                if !seen.contains(&id) {
-                    seen.push(id);
-                    pass.cands.push(list[end].1);
+                let c = list[end].1;
+                let id = y.piece_id(y.piece(c));
+                if !seen
+                    .iter()
+                    .any(|&(p, s)| p == id && y.seg_gap(s, c) <= BASIN)
+                {
+                    seen.push((id, c));
+                    pass.cands.push(c);
                 }
                 end += 1;
             }
