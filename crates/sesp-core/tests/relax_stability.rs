@@ -13,21 +13,19 @@
 //! relaxation is reported as not at rest. The packing protocol starts from a dispersion
 //! with no overlap for this reason.
 
+mod common;
+
 use sesp_core::dynamics::{relax, RelaxSpec, Relaxer, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 
 fn spec(relaxer: Relaxer, max_steps: u64) -> RelaxSpec {
     RelaxSpec {
-        stiffness: 1.0,
-        tolerance: 1e-4,
         max_steps,
         max_move: 0.01,
         rest_depth: 1e-9,
-        rest_pressure: 0.0,
-        dt_factor: 1.0,
         stall_window: 40,
         relaxer,
-        friction: 0.0,
+        ..common::spec().relax
     }
 }
 

@@ -13,6 +13,8 @@
 //! spine 0.6 buckle under the end compression: their crystal is a saddle, and the
 //! relaxers leave it for a rest state with turned rods and fewer contacts.)
 
+mod common;
+
 use sesp_core::dynamics::{relax, RelaxSpec, Relaxer, System};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
 
@@ -25,16 +27,10 @@ const END_DEPTH: f64 = 0.01 * THICKNESS;
 
 fn spec(relaxer: Relaxer) -> RelaxSpec {
     RelaxSpec {
-        stiffness: 1.0,
-        tolerance: 1e-4,
         max_steps: 50_000,
-        max_move: 0.025,
         rest_depth: 1e-12,
-        rest_pressure: 0.0,
-        dt_factor: 1.0,
-        stall_window: 2000,
         relaxer,
-        friction: 0.0,
+        ..common::spec().relax
     }
 }
 

@@ -1,5 +1,6 @@
 //! What the compression tests share: settings, a disk dispersion, and runs compared
-//! without their wall times.
+//! without their wall times. Each test crate uses a part of it.
+#![allow(dead_code)]
 
 use sesp_core::dynamics::{PackSpec, Packing, RelaxSpec, Relaxer, Until};
 use sesp_core::geometry::{PeriodicBox, Pose, Shape};
