@@ -41,11 +41,10 @@ def pair_table(shape, poses, box, i, pose_i):
     return out
 
 
-def jumps(shape, poses, box, step, limit):
+def jumps(shape, poses, box, tables, step, limit):
     """(body, pair, coordinate, relative force jump, energies, patch counts) above limit."""
     found = []
-    for i in range(len(poses)):
-        base = pair_table(shape, poses, box, i, poses[i])
+    for i, base in enumerate(tables):
         if not base:
             continue
         scale = max(np.hypot(*f) for f, _, _ in base.values())
@@ -62,11 +61,10 @@ def jumps(shape, poses, box, step, limit):
     return found
 
 
-def sampling(coarse, fine, poses, box, limit):
+def sampling(fine, poses, box, tables, limit):
     """(pair, relative energy difference, coarse and fine energies) above limit."""
     found = []
-    for i in range(len(poses)):
-        rows = pair_table(coarse, poses, box, i, poses[i])
+    for i, rows in enumerate(tables):
         for j, (_, energy, _) in rows.items():
             if j < i:
                 continue
@@ -95,13 +93,16 @@ def main() -> None:
     coarse = sesp.Shape.sesp(args.n, psi, args.thickness, tolerance=1e-3)
     fine = sesp.Shape.sesp(args.n, psi, args.thickness, tolerance=1e-5)
     print(f"{len(poses)} bodies, box {box[0]:.6g} x {box[1]:.6g}")
-    for i, j, axis, jump, e0, e1, n0, n1 in jumps(coarse, poses, box, args.step, args.jump):
+    # each body's pairs at the search tolerance, shared by both checks
+    tables = [pair_table(coarse, poses, box, i, poses[i]) for i in range(len(poses))]
+    found = jumps(coarse, poses, box, tables, args.step, args.jump)
+    for i, j, axis, jump, e0, e1, n0, n1 in found:
         print(
             f"jump: body {i} moved in {axis} by {args.step:g}: pair {i}-{j} force changes by "
             f"{jump:.2e} of its largest pair force, energy {e0:.4e} -> {e1:.4e}, "
             f"patches {n0} -> {n1}"
         )
-    for i, j, gap, energy, exact in sampling(coarse, fine, poses, box, args.sampling):
+    for i, j, gap, energy, exact in sampling(fine, poses, box, tables, args.sampling):
         print(f"sampling: {i}-{j} energy {energy:.4e} at 1e-3, {exact:.4e} at 1e-5 ({gap:.1e})")
 
 
