@@ -19,7 +19,9 @@
 //! disks and circular arcs (docs/benchmarks.md). The elastic-foundation energy is C¹
 //! ([`crate::geometry::patch`]), so a line search meets no jumps; where one still finds
 //! no lower energy in 12 halvings (rounding at a minimum reached to within it), FIRE,
-//! which follows forces only, takes over for the rest of that relaxation.
+//! which follows forces only, takes over for the rest of that relaxation. Where the
+//! stall guard fires on L-BFGS, it first forgets its curvature history (at most three
+//! times) and only a relaxation that stalls again is stalled.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
@@ -136,6 +138,7 @@ pub struct RelaxSpec {
     /// torque / R, over the mean force) has fallen too slowly to reach `tolerance`
     /// within `max_steps` (0: never): a guard against runs that cannot reach rest,
     /// whose states are never counted as at rest. A slow relaxation is not cut.
+    /// L-BFGS meets its first three stalls by clearing its history and going on.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -524,8 +527,19 @@ pub fn relax_from(
         const LINE_SEARCH: usize = 12;
         let mut hist: std::collections::VecDeque<Pair> = std::collections::VecDeque::new();
         let mut fg = generalised(&f, &g, &turns);
+        // Stalls L-BFGS answers by forgetting its history before it calls one final.
+        const RESTARTS: u32 = 3;
+        let mut restarts = 0;
         while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
             if stall.update(steps, &f, &r) {
+                if restarts < RESTARTS {
+                    // Curvature pairs from before the network changed can hold the
+                    // directions in a creep (24 half-shapes n = 50: stalled at 6000
+                    // steps, at rest 172 steps after the history was cleared).
+                    restarts += 1;
+                    hist.clear();
+                    continue;
+                }
                 stalled = true;
                 break;
             }
