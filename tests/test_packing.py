@@ -17,7 +17,7 @@ DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]  # 1 : 1.4
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass"])
 def test_bidisperse_disks_jam_at_084_with_z_4(relaxer):
     """Frictionless bidisperse disks (1:1.4, 50:50, N = 256) jam at φ_J ≈ 0.84 with an
     isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003), whichever
@@ -74,7 +74,7 @@ def test_same_run_on_one_and_two_threads():
 
 DETERMINISM_LBFGS = """
 import math, sesp
-run = sesp.pack(sesp.Shape.sesp(2, math.pi, 0.2), 24, seed=2, relaxer="lbfgs",
+run = sesp.pack(sesp.Shape.sesp(2, math.pi, 0.2), 24, seed=2, relaxer="{relaxer}",
                 rigidity=False, until="onset", progress=False)
 t = run.table.drop("seconds")
 print(sesp.num_threads(), t.hash_rows().sum(), repr(run.frames["last"].poses.sum()))
@@ -99,9 +99,11 @@ def test_lbfgs_relaxes_flat_faces_and_cusps_to_rest():
         assert t.height > 0 and t["converged"].all() and not t["stalled"].any(), n
 
 
-def test_lbfgs_same_run_on_one_and_two_threads():
-    """L-BFGS's dot products and line search are sums in body order: the same bits."""
-    out = outputs_by_threads(DETERMINISM_LBFGS)
+@pytest.mark.parametrize("relaxer", ["lbfgs", "lbfgs-mass"])
+def test_lbfgs_same_run_on_one_and_two_threads(relaxer):
+    """L-BFGS's dot products, masses and line search are sums in body order: the same
+    bits."""
+    out = outputs_by_threads(DETERMINISM_LBFGS.format(relaxer=relaxer))
     assert [o[0] for o in out] == ["1", "2"] and out[0][1:] == out[1][1:]
 
 
@@ -113,6 +115,7 @@ def test_lbfgs_same_run_on_one_and_two_threads():
         ({"stiffness": -1}, "stiffness"),
         ({"relaxer": "verlet"}, "relaxer"),
         ({"relaxer": "lbfgs", "friction": 0.3}, "relaxer = 'lbfgs' with friction"),
+        ({"relaxer": "lbfgs-mass", "friction": 0.3}, "relaxer = 'lbfgs-mass' with friction"),
         ({"counts": [3]}, "counts"),
         ({"phi_step": 0}, "phi_step"),
         ({"tolerance": float("nan")}, "tolerance"),
@@ -211,7 +214,7 @@ def _net_forces(frame, contacts):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass"])
 def test_semicircles_jam_hypostatic_and_at_rest(relaxer):
     """Frictionless semicircular arcs (n = 2, ψ = π, t = 0.2): the relaxations reach rest
     by the documented force criterion (checked here from the contact table), and the

@@ -410,6 +410,10 @@ def pack(
             takes over where the energy jumps. On the contact law's C¹ energy it was the
             fastest to rest on every shape measured, 2x faster than ``"fire"`` on
             semicircles, and FIRE had not relaxed n = 1, ψ = π in 6 CPU-minutes),
+            ``"lbfgs-mass"`` (L-BFGS scaled by the bodies' masses of ``"fire-mass"``;
+            fewer steps where stiff face contacts meet soft ones, e.g. n = 50, but not
+            yet measured over replicas: it can jam a sample at another φ than
+            ``"lbfgs"``, docs/benchmarks.md),
             ``"fire"`` (inertial, measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
             whose time step is stable by construction) or ``"overdamped"`` (velocity ∝
@@ -517,10 +521,10 @@ def pack(
             f"(Coulomb μ; above {MAX_FRICTION:g} a spring at the Coulomb limit makes its "
             "contact's normal stiffness negative, docs/decisions.md)"
         )
-    if relaxer == "lbfgs" and friction > 0:
+    if relaxer in ("lbfgs", "lbfgs-mass") and friction > 0:
         raise ParameterError(
-            f"relaxer = 'lbfgs' with friction = {friction!r}: L-BFGS minimises an energy, "
-            "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
+            f"relaxer = {relaxer!r} with friction = {friction!r}: L-BFGS minimises an "
+            "energy, and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
         )
     relaxer = _sesp.relaxer_for(relaxer, friction)

@@ -33,34 +33,38 @@ fn a_stale_history_is_restarted_and_the_state_reaches_rest() {
     let (pbox, poses) = state();
     assert_eq!(poses.len(), 24);
     let species = vec![0u32; poses.len()];
-    let mut sys = System {
-        shapes: &shapes,
-        species: &species,
-        poses,
-        pbox,
-    };
-    // sesp.pack's settings for this shape: moves of 5 % of t, touching below 1e-9 t,
-    // unjammed below 1 % of the onset pressure 1e-7
-    let spec = RelaxSpec {
-        stiffness: 1.0,
-        tolerance: 1e-4,
-        max_steps: 200_000,
-        max_move: 0.05 * thickness,
-        rest_depth: 1e-9 * thickness,
-        rest_pressure: 1e-9,
-        dt_factor: 1.0,
-        stall_window: 2000,
-        relaxer: Relaxer::Lbfgs,
-        friction: 0.0,
-    };
-    let out = relax(&mut sys, &spec).unwrap();
-    assert!(
-        out.converged && !out.stalled,
-        "steps {}, converged {}, stalled {}",
-        out.steps,
-        out.converged,
-        out.stalled
-    );
-    // jammed, not a state that merely shed its overlaps
-    assert!(out.contacts >= 24, "contacts {}", out.contacts);
+    // L-BFGS with masses starts from a better-scaled step and needs no restart here;
+    // it must reach the same kind of rest
+    for relaxer in [Relaxer::Lbfgs, Relaxer::LbfgsMass] {
+        let mut sys = System {
+            shapes: &shapes,
+            species: &species,
+            poses: poses.clone(),
+            pbox,
+        };
+        // sesp.pack's settings for this shape: moves of 5 % of t, touching below
+        // 1e-9 t, unjammed below 1 % of the onset pressure 1e-7
+        let spec = RelaxSpec {
+            stiffness: 1.0,
+            tolerance: 1e-4,
+            max_steps: 200_000,
+            max_move: 0.05 * thickness,
+            rest_depth: 1e-9 * thickness,
+            rest_pressure: 1e-9,
+            dt_factor: 1.0,
+            stall_window: 2000,
+            relaxer,
+            friction: 0.0,
+        };
+        let out = relax(&mut sys, &spec).unwrap();
+        assert!(
+            out.converged && !out.stalled,
+            "{relaxer:?}: steps {}, converged {}, stalled {}",
+            out.steps,
+            out.converged,
+            out.stalled
+        );
+        // jammed, not a state that merely shed its overlaps
+        assert!(out.contacts >= 24, "{relaxer:?}: contacts {}", out.contacts);
+    }
 }

@@ -64,6 +64,7 @@ fn cusps_and_corners_in_deep_contact_relax_step_by_step() {
         Relaxer::Fire,
         Relaxer::FireMass,
         Relaxer::Lbfgs,
+        Relaxer::LbfgsMass,
     ] {
         let run = |steps: u64| {
             let mut sys = System {

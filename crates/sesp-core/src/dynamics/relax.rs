@@ -19,7 +19,11 @@
 //! disks and circular arcs (docs/benchmarks.md). The elastic-foundation energy is C¹
 //! ([`crate::geometry::patch`]), so a line search meets no jumps; where one still finds
 //! no lower energy in 12 halvings (rounding at a minimum reached to within it), FIRE,
-//! which follows forces only, takes over for the rest of that relaxation. Where the
+//! which follows forces only, takes over for the rest of that relaxation. L-BFGS with
+//! masses ([`Relaxer::LbfgsMass`]) starts each two-loop recursion from the bodies'
+//! inverse masses of [`masses`] instead of one number: where stiff face contacts and
+//! soft point contacts meet (n = 50 near jamming) its directions no longer creep along
+//! the soft ones. Where the
 //! stall guard fires on L-BFGS, it first forgets its curvature history (at most three
 //! times) and only a relaxation that stalls again is stalled.
 //!
@@ -58,15 +62,20 @@ pub enum Relaxer {
     /// the last few steps' force changes, a backtracking (Armijo) line search, and the
     /// same `max_move` cap.
     Lbfgs,
+    /// L-BFGS whose initial inverse Hessian is each body's inverse mass of
+    /// [`Relaxer::FireMass`] (a Jacobi preconditioner): stiff face contacts and soft
+    /// point contacts are then on one scale (docs/benchmarks.md).
+    LbfgsMass,
 }
 
 impl Relaxer {
     /// Every relaxer, by its name in the Python API.
-    pub const NAMES: [(&'static str, Relaxer); 4] = [
+    pub const NAMES: [(&'static str, Relaxer); 5] = [
         ("fire", Relaxer::Fire),
         ("fire-mass", Relaxer::FireMass),
         ("overdamped", Relaxer::Overdamped),
         ("lbfgs", Relaxer::Lbfgs),
+        ("lbfgs-mass", Relaxer::LbfgsMass),
     ];
 
     /// The relaxer of a run that names none: L-BFGS where the forces derive from an
@@ -388,6 +397,22 @@ fn dot(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
         .sum()
 }
 
+/// Σ over bodies of w_i a_i · b_i (a body-weighted [`dot`]).
+fn weighted(a: &[[f64; 3]], b: &[[f64; 3]], w: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(w)
+        .map(|((a, b), w)| w * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]))
+        .sum()
+}
+
+/// Multiplies body i's entries of `v` by `factor` × w_i.
+fn scale_by(v: &mut [[f64; 3]], factor: f64, w: &[f64]) {
+    for (vi, wi) in v.iter_mut().zip(w) {
+        vi.iter_mut().for_each(|x| *x *= factor * wi);
+    }
+}
+
 /// Stiffness bound K of the stiffest contact for FIRE's and L-BFGS's step scale: 12 ×
 /// its normal stiffness (six contacts, both sides), at least that of a Hertz contact
 /// 1e-3 `max_move` deep.
@@ -406,9 +431,10 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Per-body masses for [`Relaxer::FireMass`], in q-space: m_i = Σ_c K_c (1 + w_ic²) over
-/// i's contacts, K_c the contact's normal stiffness and w_ic = (arm × n) / g_i
-/// its lever arm in q units (0 for a body that does not turn), at least the mean K_c.
+/// Per-body masses for [`Relaxer::FireMass`] and [`Relaxer::LbfgsMass`], in q-space:
+/// m_i = Σ_c K_c (1 + w_ic²) over i's contacts, K_c the contact's normal stiffness and
+/// w_ic = (arm × n) / g_i its lever arm in q units (0 for a body that does not turn),
+/// at least the mean K_c.
 ///
 /// Why this mass: a contact's energy is K_c (u_i − u_j)² / 2 with u_i = n · x_i + w_ic q_i,
 /// and (u_i − u_j)² ≤ 2 u_i² + 2 u_j², u_i² ≤ (1 + w_ic²) |z_i|² (Cauchy–Schwarz, z_i
@@ -512,16 +538,17 @@ pub fn relax_from(
     let mut stall = Stall::new(spec);
     let mut stalled = false;
     let mut relaxer = spec.relaxer;
-    if relaxer == Relaxer::Lbfgs {
+    if matches!(relaxer, Relaxer::Lbfgs | Relaxer::LbfgsMass) {
         if spec.friction > 0.0 {
             return Err(SespError::invalid(
                 "relaxer",
-                "lbfgs",
+                relaxer.name(),
                 "fire, fire-mass or overdamped when friction > 0 \
                  (L-BFGS needs forces that derive from an energy)",
             ));
         }
         let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
+        let precondition = relaxer == Relaxer::LbfgsMass;
         const MEMORY: usize = 8;
         // halvings before a step is taken as blocked by a jump of the energy
         const LINE_SEARCH: usize = 12;
@@ -543,7 +570,19 @@ pub fn relax_from(
                 stalled = true;
                 break;
             }
-            // two-loop recursion on the force (minus the gradient): d = H F
+            // two-loop recursion on the force (minus the gradient): d = H F, from
+            // H0 = γ W, W = M⁻¹ (the bodies' Jacobi masses, see [`masses`]) or 1
+            let inverse_mass: Vec<f64> = if precondition {
+                masses(&net, &sys.poses, &g, &turns, k)
+                    .iter()
+                    .map(|m| 1.0 / m)
+                    .collect()
+            } else {
+                vec![1.0; sys.poses.len()]
+            };
+            // a step that no contact's stiffness can overshoot: ½ in M's units (the
+            // mass-weighted stiffness has no eigenvalue above 2), else 1 / K
+            let first = if precondition { 0.5 } else { 1.0 / stiff(&f) };
             let mut q = fg.clone();
             let mut alphas = Vec::with_capacity(hist.len());
             for (sv, yv, rho) in hist.iter().rev() {
@@ -555,12 +594,14 @@ pub fn relax_from(
                 }
                 alphas.push(a);
             }
+            // the newest pair's curvature in W's metric
             let gamma = match hist.back() {
-                Some((sv, yv, _)) => dot(sv, yv) / dot(yv, yv).max(f64::MIN_POSITIVE),
-                None => 1.0 / stiff(&f),
+                Some((sv, yv, _)) => {
+                    dot(sv, yv) / weighted(yv, yv, &inverse_mass).max(f64::MIN_POSITIVE)
+                }
+                None => first,
             };
-            q.iter_mut()
-                .for_each(|a| a.iter_mut().for_each(|x| *x *= gamma));
+            scale_by(&mut q, gamma, &inverse_mass);
             for ((sv, yv, rho), a) in hist.iter().zip(alphas.iter().rev()) {
                 let b = rho * dot(yv, &q);
                 for (qi, si) in q.iter_mut().zip(sv) {
@@ -574,11 +615,8 @@ pub fn relax_from(
             if !(slope > 0.0 && slope.is_finite()) {
                 // not downhill: forget the history, take a plain force step
                 hist.clear();
-                let s0 = 1.0 / stiff(&f);
-                dir = fg
-                    .iter()
-                    .map(|a| [a[0] * s0, a[1] * s0, a[2] * s0])
-                    .collect();
+                dir = fg.clone();
+                scale_by(&mut dir, first, &inverse_mass);
                 slope = dot(&fg, &dir);
             }
             let speed = point_speed(&dir, &g, &r);
@@ -625,7 +663,11 @@ pub fn relax_from(
                 // the depth swing, not at zero): every step along the force climbs,
                 // and the force balance lies past the jump, where no energy descent
                 // leads. FIRE, which follows forces only, takes over from here.
-                relaxer = Relaxer::Fire;
+                relaxer = if precondition {
+                    Relaxer::FireMass
+                } else {
+                    Relaxer::Fire
+                };
                 break;
             }
         }
@@ -766,7 +808,7 @@ pub fn relax_from(
                 steps += 1;
             }
         }
-        Relaxer::Lbfgs => {}
+        Relaxer::Lbfgs | Relaxer::LbfgsMass => {}
     }
     // a stalled relaxation stopped short of rest: it is not converged
     let converged = !stalled && at_rest(&f, &r, spec, nc, area);
@@ -894,6 +936,7 @@ mod tests {
             Relaxer::Fire,
             Relaxer::FireMass,
             Relaxer::Lbfgs,
+            Relaxer::LbfgsMass,
         ] {
             let mut sys = System {
                 shapes: &shapes,
@@ -928,7 +971,12 @@ mod tests {
                     poses,
                     pbox: PeriodicBox::new(side, side).unwrap(),
                 };
-                for relaxer in [Relaxer::Fire, Relaxer::FireMass, Relaxer::Lbfgs] {
+                for relaxer in [
+                    Relaxer::Fire,
+                    Relaxer::FireMass,
+                    Relaxer::Lbfgs,
+                    Relaxer::LbfgsMass,
+                ] {
                     let mut sys = sys.clone();
                     let spec = RelaxSpec {
                         dt_factor,
@@ -960,6 +1008,7 @@ mod tests {
             Relaxer::Fire,
             Relaxer::FireMass,
             Relaxer::Lbfgs,
+            Relaxer::LbfgsMass,
         ] {
             for b in [
                 Pose::new(3.3, 3.2, 1.3),
@@ -1134,14 +1183,19 @@ mod tests {
             poses: pile(),
             pbox: PeriodicBox::new(12.0, 12.0).unwrap(),
         };
-        let frictional = RelaxSpec {
-            friction: 0.3,
-            ..spec(Relaxer::Lbfgs)
-        };
-        let err = relax(&mut sys.clone(), &frictional)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("relaxer"), "{err}");
+        for relaxer in [Relaxer::Lbfgs, Relaxer::LbfgsMass] {
+            let frictional = RelaxSpec {
+                friction: 0.3,
+                ..spec(relaxer)
+            };
+            let err = relax(&mut sys.clone(), &frictional)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("relaxer") && err.contains(relaxer.name()),
+                "{err}"
+            );
+        }
         // Disks have one contact per pair, so the energy has no jumps and L-BFGS never
         // hands over to FIRE: its energy falls at every evaluation it accepts, and it
         // needs fewer evaluations than FIRE to the same rest.
