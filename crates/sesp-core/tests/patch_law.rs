@@ -309,3 +309,42 @@ fn an_overlap_near_both_sides_of_a_sharp_corner_is_found_from_each() {
     assert!((e0 - ef).abs() < 1e-3 * ef, "coarse {e0} against fine {ef}");
     check("n = 50 corner", &coarse, &at(0.0), &coarse, &pb, 1e-4);
 }
+
+#[test]
+fn a_squircle_side_against_a_corner_is_integrated_without_false_splits() {
+    // Two n = 8 halves (t = 0.2) of a 64-body packing that stalled at φ = 0.441. Along
+    // a's side the nearest point of b's corner slides over many short segments of b's
+    // polyline. Taking a slide of more than a few segments for a change of basin split
+    // the span there, a 2.5e-10 move changed the splits, the energy jumped by 0.27 %
+    // and no relaxer reached rest. Spans are split only where the nearest feature
+    // changes: the energy is continuous and equals that of the fine sampling.
+    let coarse = Shape::sesp(8.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
+    let fine = coarse.with_tolerance(1e-5).unwrap();
+    let pb = Pose::new(
+        -0.188_980_349_648_332,
+        0.418_703_118_367_362_35,
+        2.465_773_577_085_969,
+    );
+    let at = |dx: f64| {
+        Pose::new(
+            0.558_441_419_329_248_8 + dx,
+            0.109_410_087_338_789_01,
+            5.607_379_024_178_542,
+        )
+    };
+    let (e0, _, _) = totals(&coarse, &at(0.0), &coarse, &pb);
+    let (ef, _, _) = totals(&fine, &at(0.0), &fine, &pb);
+    for dx in [-2.5e-10, 2.5e-10, 1e-9] {
+        let (e1, _, _) = totals(&coarse, &at(dx), &coarse, &pb);
+        assert!((e1 - e0).abs() < 1e-5 * e0, "jump {e0} → {e1} at dx = {dx}");
+    }
+    assert!((e0 - ef).abs() < 1e-3 * ef, "coarse {e0} against fine {ef}");
+    check(
+        "n = 8 side on corner",
+        &coarse,
+        &at(0.0),
+        &coarse,
+        &pb,
+        1e-4,
+    );
+}

@@ -465,10 +465,13 @@ const NUDGE: f64 = 1e-12;
 /// Segments either side of the current one that a projection step may cross.
 const WINDOW: i64 = 4;
 
-/// Segments of Y apart beyond which two feet on one piece are taken to lie in different
-/// basins of the distance: a sharply bent piece (the corners of n = 50) can hold a
-/// nearest point on each side of its bend, and a projection from one does not reach
-/// the other.
+/// Segments of Y apart beyond which two candidate hits on one piece are both searched:
+/// a sharply bent piece (the corners of n = 50) can hold a nearest point on each side
+/// of its bend, and a projection from one does not reach the other. It decides where to
+/// search only. Integrals are split where the nearest feature changes, never where the
+/// nearest point slides over many short segments of one piece (a side against a
+/// squircle's corner): a split there came and went under a 2.5e-10 move, and the
+/// energy jumped with it.
 const BASIN: i64 = 2 * WINDOW;
 
 impl Line<'_> {
@@ -1084,24 +1087,17 @@ impl Pass<'_, '_> {
         end
     }
 
-    /// Whether two feet are on the same feature of Y, and on a piece in the same basin
-    /// ([`BASIN`]): g is smooth between them, and kinked where this changes.
-    fn same_feature(&self, a: &Foot, b: &Foot) -> bool {
-        a.feature == b.feature
-            && (matches!(a.feature, Feature::Vertex(_)) || self.y.seg_gap(a.seg, b.seg) <= BASIN)
-    }
-
     /// Where Y's nearest feature changes between a and b: the last evaluation with a's
     /// feature and the first with another (bisection to [`SWITCH_HALVINGS`]).
     fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
-        let fa = a.foot;
+        let fa = a.foot.feature;
         for _ in 0..SWITCH_HALVINGS {
             let mid = 0.5 * (a.u + b.u);
             if !(mid > a.u && mid < b.u) {
                 break;
             }
             let e = self.eval(mid, seg, Self::warm(&a));
-            if self.same_feature(&e.foot, &fa) {
+            if e.foot.feature == fa {
                 a = e;
             } else {
                 b = e;
@@ -1169,7 +1165,7 @@ impl Pass<'_, '_> {
         if splits > 0 {
             let mut last = l;
             for e in evals.iter().chain(std::iter::once(&r)) {
-                if !self.same_feature(&e.foot, &last.foot) {
+                if e.foot.feature != last.foot.feature {
                     // the integrand is kinked where the feature changes: split there,
                     // the gap between the two sides by the trapezoid rule (the
                     // integrand is continuous across it: an error of O(gap²))
@@ -1255,7 +1251,7 @@ impl Pass<'_, '_> {
         comps: &mut Vec<Component>,
         open: &mut bool,
     ) {
-        if splits == 0 || self.same_feature(&e0.foot, &e1.foot) {
+        if splits == 0 || e0.foot.feature == e1.foot.feature {
             self.span(e0, e1, seg, comps, open);
             return;
         }
