@@ -437,9 +437,10 @@ def pack(
         stall_window: a guard against relaxations that cannot reach rest: one stops
             as *stalled* (row column ``stalled``, and ``converged`` false: never
             counted as at rest, jammed or a transition) when over this many steps its
-            energy changed by less than 1e-4 of itself and its worst residual fell too
-            slowly to reach ``tolerance`` within ``max_steps``; 0 never. A slow
-            relaxation is not cut short.
+            energy changed by less than 1e-4 of itself and its worst residual, at the
+            rate it fell over the last four such windows, would not reach
+            ``tolerance`` within ``max_steps``; 0 never. A slow relaxation is not cut
+            short.
         rigidity: find rigid clusters in every relaxed state and locate RLP: True or
             ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
             the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for

@@ -23,9 +23,9 @@
 //! masses ([`Relaxer::LbfgsMass`]) starts each two-loop recursion from the bodies'
 //! inverse masses of [`masses`] instead of one number: where stiff face contacts and
 //! soft point contacts meet (n = 50 near jamming) its directions no longer creep along
-//! the soft ones. Where the
-//! stall guard fires on L-BFGS, it first forgets its curvature history (at most three
-//! times) and only a relaxation that stalls again is stalled.
+//! the soft ones. Where one stall window shows no progress, L-BFGS forgets its
+//! curvature history (at most three times); a relaxation is stalled only when the last
+//! four windows show too little.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
@@ -145,9 +145,10 @@ pub struct RelaxSpec {
     /// A relaxation is *stalled*, and stops unconverged, when over this many steps its
     /// energy has changed by less than 1e-4 of itself and its worst residual (force,
     /// torque / R, over the mean force) has fallen too slowly to reach `tolerance`
-    /// within `max_steps` (0: never): a guard against runs that cannot reach rest,
-    /// whose states are never counted as at rest. A slow relaxation is not cut.
-    /// L-BFGS meets its first three stalls by clearing its history and going on.
+    /// within `max_steps`, at the rate of this window and of the last four (0: never):
+    /// a guard against runs that cannot reach rest, whose states are never counted as
+    /// at rest. A slow relaxation is not cut. Where only this window's rate is too slow,
+    /// L-BFGS clears its history (at most three times) and goes on.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -230,12 +231,31 @@ fn residual(f: &Forces, r: &[f64]) -> f64 {
     worst / f.mean_force.max(f64::MIN_POSITIVE)
 }
 
+/// Windows the stall guard's final verdict measures the residual's rate over.
+const SPAN: usize = 4;
+
+/// What the stall guard says at the end of a window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// Going on, or not the end of a window.
+    Going,
+    /// Flat energy, and at this window's rate the residual would not reach rest in the
+    /// steps left: L-BFGS answers by forgetting its history.
+    Stuck,
+    /// Flat energy, and at the rate of the last [`SPAN`] windows the residual would not
+    /// reach rest in the steps left: the relaxation stops, not at rest.
+    Stalled,
+}
+
 /// Watches a relaxation for a stall. Every `window` steps it compares the best residual
-/// with the best one window earlier: a relaxation is stalled when its energy changed by
-/// less than 1e-4 of itself and, at the rate the residual fell over the window, it
-/// would not reach `tolerance` within the steps it has left (`max_steps`). A slow
-/// relaxation near the onset is thus given its steps, and only one that cannot reach
-/// rest is cut short.
+/// with the best at earlier window ends: a relaxation is stuck when its energy changed
+/// by less than 1e-4 of itself over the window and, at the rate the residual fell over
+/// it, would not reach `tolerance` within the steps it has left (`max_steps`); stalled
+/// when the rate over the last [`SPAN`] windows says the same. The residual of a slow
+/// relaxation near jamming can sit above its best for a window while the relaxation
+/// still reaches rest (64 n = 8 half-shapes at φ = 0.44375: rest in 27 717 L-BFGS
+/// steps, cut at 28 000 by a one-window guard), so only a residual that fell too
+/// slowly over several windows ends a relaxation.
 struct Stall {
     window: u64,
     tolerance: f64,
@@ -243,7 +263,8 @@ struct Stall {
     since: u64,
     energy: f64,
     best: f64,
-    at_start: f64,
+    /// The best residual at the last window ends (at most [`SPAN`] + 1, oldest first).
+    marks: std::collections::VecDeque<f64>,
 }
 
 impl Stall {
@@ -255,34 +276,47 @@ impl Stall {
             since: 0,
             energy: f64::NAN,
             best: f64::INFINITY,
-            at_start: f64::INFINITY,
+            marks: std::collections::VecDeque::with_capacity(SPAN + 1),
         }
     }
 
-    /// Records step `steps` with forces `f`; true once stalled.
-    fn update(&mut self, steps: u64, f: &Forces, r: &[f64]) -> bool {
+    /// Records step `steps` with forces `f`.
+    fn update(&mut self, steps: u64, f: &Forces, r: &[f64]) -> Verdict {
         if self.window == 0 {
-            return false;
+            return Verdict::Going;
         }
         self.best = self.best.min(residual(f, r));
         if self.energy.is_nan() {
-            (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
-            return false;
+            (self.since, self.energy) = (steps, f.energy);
+            self.marks.push_back(self.best);
+            return Verdict::Going;
         }
         if steps - self.since < self.window {
-            return false;
+            return Verdict::Going;
         }
         let flat = (f.energy - self.energy).abs() <= 1e-4 * self.energy;
-        let hopeless = self.windows_to_rest() * self.window as f64
-            > self.max_steps.saturating_sub(steps) as f64;
-        (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
-        flat && hopeless
+        let left = self.max_steps.saturating_sub(steps) as f64;
+        let last = *self.marks.back().expect("a first mark");
+        let stuck = self.windows_to_rest(last, 1) * self.window as f64 > left;
+        if self.marks.len() > SPAN {
+            self.marks.pop_front();
+        }
+        let oldest = *self.marks.front().expect("a first mark");
+        let spanned = self.marks.len();
+        let stalled = self.windows_to_rest(oldest, spanned) * self.window as f64 > left;
+        self.marks.push_back(self.best);
+        (self.since, self.energy) = (steps, f.energy);
+        match (flat && stuck, flat && stalled) {
+            (_, true) => Verdict::Stalled,
+            (true, false) => Verdict::Stuck,
+            _ => Verdict::Going,
+        }
     }
 
-    /// Windows the residual needs to fall to the tolerance at this window's rate
-    /// (infinite where it did not fall).
-    fn windows_to_rest(&self) -> f64 {
-        let rate = self.best / self.at_start;
+    /// Windows the residual needs to fall to the tolerance at the rate it fell since
+    /// `then`, `windows` windows ago (infinite where it did not fall).
+    fn windows_to_rest(&self, then: f64, windows: usize) -> f64 {
+        let rate = (self.best / then).powf(1.0 / windows as f64);
         if self.best <= self.tolerance {
             0.0
         } else if rate < 1.0 {
@@ -558,17 +592,20 @@ pub fn relax_from(
         const RESTARTS: u32 = 3;
         let mut restarts = 0;
         while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-            if stall.update(steps, &f, &r) {
-                if restarts < RESTARTS {
+            match stall.update(steps, &f, &r) {
+                Verdict::Stalled => {
+                    stalled = true;
+                    break;
+                }
+                Verdict::Stuck if restarts < RESTARTS => {
                     // Curvature pairs from before the network changed can hold the
-                    // directions in a creep (24 half-shapes n = 50: stalled at 6000
+                    // directions in a creep (24 half-shapes n = 50: stuck at 6000
                     // steps, at rest 172 steps after the history was cleared).
                     restarts += 1;
                     hist.clear();
                     continue;
                 }
-                stalled = true;
-                break;
+                _ => {}
             }
             // two-loop recursion on the force (minus the gradient): d = H F, from
             // H0 = γ W, W = M⁻¹ (the bodies' Jacobi masses, see [`masses`]) or 1
@@ -678,7 +715,7 @@ pub fn relax_from(
             // largest force moves a point by max_move, then adapt.
             let mut dt = f64::INFINITY;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-                if stall.update(steps, &f, &r) {
+                if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
                 }
@@ -746,7 +783,7 @@ pub fn relax_from(
             let mut alpha = alpha0;
             let mut positive = 0u32;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-                if stall.update(steps, &f, &r) {
+                if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
                 }
@@ -880,7 +917,10 @@ mod tests {
         };
         let hits = |s: &mut Stall, residual: &dyn Fn(f64) -> f64, energy: &dyn Fn(f64) -> f64| {
             (0..=300)
-                .filter(|&k| s.update(k, &forces(energy(k as f64), residual(k as f64)), &r))
+                .filter(|&k| {
+                    s.update(k, &forces(energy(k as f64), residual(k as f64)), &r)
+                        == Verdict::Stalled
+                })
                 .collect::<Vec<u64>>()
         };
         let flat = |k: f64| 1.0 + 1e-8 * k;
@@ -900,6 +940,24 @@ mod tests {
         );
         // window 0: off
         assert!(hits(&mut guard(0, 10_000), &|_| 2.0, &flat).is_empty());
+        // a residual that falls 100-fold in a window and then sits for one: stuck for
+        // that window (L-BFGS restarts), not stalled, as the last windows fell fast
+        let halting = |k: f64| {
+            if k < 200.0 {
+                2.0 * 0.01f64.powf(k / 100.0)
+            } else {
+                2e-4
+            }
+        };
+        let verdicts: Vec<Verdict> = {
+            let mut s = guard(100, 10_000);
+            (0..=300)
+                .map(|k| s.update(k, &forces(flat(k as f64), halting(k as f64)), &r))
+                .filter(|v| *v != Verdict::Going)
+                .collect()
+        };
+        assert_eq!(verdicts[0], Verdict::Stuck, "{verdicts:?}");
+        assert!(!verdicts.contains(&Verdict::Stalled), "{verdicts:?}");
     }
 
     /// 30 bodies piled in a corner: deep overlaps, some nearly coincident.
