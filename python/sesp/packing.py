@@ -410,6 +410,10 @@ def pack(
             takes over where the energy jumps. On the contact law's C¹ energy it was the
             fastest to rest on every shape measured, 2x faster than ``"fire"`` on
             semicircles, and FIRE had not relaxed n = 1, ψ = π in 6 CPU-minutes),
+            ``"lbfgs-mass"`` (L-BFGS scaled by the bodies' masses of ``"fire-mass"``;
+            fewer steps where stiff face contacts meet soft ones, e.g. n = 50, but not
+            yet measured over replicas: it can jam a sample at another φ than
+            ``"lbfgs"``, docs/benchmarks.md),
             ``"fire"`` (inertial, measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
             whose time step is stable by construction) or ``"overdamped"`` (velocity ∝
@@ -433,9 +437,10 @@ def pack(
         stall_window: a guard against relaxations that cannot reach rest: one stops
             as *stalled* (row column ``stalled``, and ``converged`` false: never
             counted as at rest, jammed or a transition) when over this many steps its
-            energy changed by less than 1e-4 of itself and its worst residual fell too
-            slowly to reach ``tolerance`` within ``max_steps``; 0 never. A slow
-            relaxation is not cut short.
+            energy changed by less than 1e-4 of itself and its worst residual, at the
+            rate it fell over the last four such windows, would not reach
+            ``tolerance`` within ``max_steps``; 0 never. A slow relaxation is not cut
+            short.
         rigidity: find rigid clusters in every relaxed state and locate RLP: True or
             ``"pebble"`` by the pebble game (milliseconds), ``"matrix"`` by the rank of
             the rigidity matrix (:func:`sesp.rigidity.analyse`, tol 1e-8; exact for
@@ -517,10 +522,10 @@ def pack(
             f"(Coulomb μ; above {MAX_FRICTION:g} a spring at the Coulomb limit makes its "
             "contact's normal stiffness negative, docs/decisions.md)"
         )
-    if relaxer == "lbfgs" and friction > 0:
+    if relaxer in ("lbfgs", "lbfgs-mass") and friction > 0:
         raise ParameterError(
-            f"relaxer = 'lbfgs' with friction = {friction!r}: L-BFGS minimises an energy, "
-            "and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
+            f"relaxer = {relaxer!r} with friction = {friction!r}: L-BFGS minimises an "
+            "energy, and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "
             "'overdamped' with friction > 0"
         )
     relaxer = _sesp.relaxer_for(relaxer, friction)

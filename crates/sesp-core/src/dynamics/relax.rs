@@ -19,7 +19,13 @@
 //! disks and circular arcs (docs/benchmarks.md). The elastic-foundation energy is C¹
 //! ([`crate::geometry::patch`]), so a line search meets no jumps; where one still finds
 //! no lower energy in 12 halvings (rounding at a minimum reached to within it), FIRE,
-//! which follows forces only, takes over for the rest of that relaxation.
+//! which follows forces only, takes over for the rest of that relaxation. L-BFGS with
+//! masses ([`Relaxer::LbfgsMass`]) starts each two-loop recursion from the bodies'
+//! inverse masses of [`masses`] instead of one number: where stiff face contacts and
+//! soft point contacts meet (n = 50 near jamming) its directions no longer creep along
+//! the soft ones. Where one stall window shows no progress, L-BFGS forgets its
+//! curvature history (at most three times); a relaxation is stalled only when the last
+//! four windows show too little.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
@@ -56,15 +62,20 @@ pub enum Relaxer {
     /// the last few steps' force changes, a backtracking (Armijo) line search, and the
     /// same `max_move` cap.
     Lbfgs,
+    /// L-BFGS whose initial inverse Hessian is each body's inverse mass of
+    /// [`Relaxer::FireMass`] (a Jacobi preconditioner): stiff face contacts and soft
+    /// point contacts are then on one scale (docs/benchmarks.md).
+    LbfgsMass,
 }
 
 impl Relaxer {
     /// Every relaxer, by its name in the Python API.
-    pub const NAMES: [(&'static str, Relaxer); 4] = [
+    pub const NAMES: [(&'static str, Relaxer); 5] = [
         ("fire", Relaxer::Fire),
         ("fire-mass", Relaxer::FireMass),
         ("overdamped", Relaxer::Overdamped),
         ("lbfgs", Relaxer::Lbfgs),
+        ("lbfgs-mass", Relaxer::LbfgsMass),
     ];
 
     /// The relaxer of a run that names none: L-BFGS where the forces derive from an
@@ -134,8 +145,10 @@ pub struct RelaxSpec {
     /// A relaxation is *stalled*, and stops unconverged, when over this many steps its
     /// energy has changed by less than 1e-4 of itself and its worst residual (force,
     /// torque / R, over the mean force) has fallen too slowly to reach `tolerance`
-    /// within `max_steps` (0: never): a guard against runs that cannot reach rest,
-    /// whose states are never counted as at rest. A slow relaxation is not cut.
+    /// within `max_steps`, at the rate of this window and of the last four (0: never):
+    /// a guard against runs that cannot reach rest, whose states are never counted as
+    /// at rest. A slow relaxation is not cut. Where only this window's rate is too slow,
+    /// L-BFGS clears its history (at most three times) and goes on.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -218,12 +231,31 @@ fn residual(f: &Forces, r: &[f64]) -> f64 {
     worst / f.mean_force.max(f64::MIN_POSITIVE)
 }
 
+/// Windows the stall guard's final verdict measures the residual's rate over.
+const SPAN: usize = 4;
+
+/// What the stall guard says at the end of a window.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Verdict {
+    /// Going on, or not the end of a window.
+    Going,
+    /// Flat energy, and at this window's rate the residual would not reach rest in the
+    /// steps left: L-BFGS answers by forgetting its history.
+    Stuck,
+    /// Flat energy, and at the rate of the last [`SPAN`] windows the residual would not
+    /// reach rest in the steps left: the relaxation stops, not at rest.
+    Stalled,
+}
+
 /// Watches a relaxation for a stall. Every `window` steps it compares the best residual
-/// with the best one window earlier: a relaxation is stalled when its energy changed by
-/// less than 1e-4 of itself and, at the rate the residual fell over the window, it
-/// would not reach `tolerance` within the steps it has left (`max_steps`). A slow
-/// relaxation near the onset is thus given its steps, and only one that cannot reach
-/// rest is cut short.
+/// with the best at earlier window ends: a relaxation is stuck when its energy changed
+/// by less than 1e-4 of itself over the window and, at the rate the residual fell over
+/// it, would not reach `tolerance` within the steps it has left (`max_steps`); stalled
+/// when the rate over the last [`SPAN`] windows says the same. The residual of a slow
+/// relaxation near jamming can sit above its best for a window while the relaxation
+/// still reaches rest (64 n = 8 half-shapes at φ = 0.44375: rest in 27 717 L-BFGS
+/// steps, cut at 28 000 by a one-window guard), so only a residual that fell too
+/// slowly over several windows ends a relaxation.
 struct Stall {
     window: u64,
     tolerance: f64,
@@ -231,7 +263,8 @@ struct Stall {
     since: u64,
     energy: f64,
     best: f64,
-    at_start: f64,
+    /// The best residual at the last window ends (at most [`SPAN`] + 1, oldest first).
+    marks: std::collections::VecDeque<f64>,
 }
 
 impl Stall {
@@ -243,34 +276,47 @@ impl Stall {
             since: 0,
             energy: f64::NAN,
             best: f64::INFINITY,
-            at_start: f64::INFINITY,
+            marks: std::collections::VecDeque::with_capacity(SPAN + 1),
         }
     }
 
-    /// Records step `steps` with forces `f`; true once stalled.
-    fn update(&mut self, steps: u64, f: &Forces, r: &[f64]) -> bool {
+    /// Records step `steps` with forces `f`.
+    fn update(&mut self, steps: u64, f: &Forces, r: &[f64]) -> Verdict {
         if self.window == 0 {
-            return false;
+            return Verdict::Going;
         }
         self.best = self.best.min(residual(f, r));
         if self.energy.is_nan() {
-            (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
-            return false;
+            (self.since, self.energy) = (steps, f.energy);
+            self.marks.push_back(self.best);
+            return Verdict::Going;
         }
         if steps - self.since < self.window {
-            return false;
+            return Verdict::Going;
         }
         let flat = (f.energy - self.energy).abs() <= 1e-4 * self.energy;
-        let hopeless = self.windows_to_rest() * self.window as f64
-            > self.max_steps.saturating_sub(steps) as f64;
-        (self.since, self.energy, self.at_start) = (steps, f.energy, self.best);
-        flat && hopeless
+        let left = self.max_steps.saturating_sub(steps) as f64;
+        let last = *self.marks.back().expect("a first mark");
+        let stuck = self.windows_to_rest(last, 1) * self.window as f64 > left;
+        if self.marks.len() > SPAN {
+            self.marks.pop_front();
+        }
+        let oldest = *self.marks.front().expect("a first mark");
+        let spanned = self.marks.len();
+        let stalled = self.windows_to_rest(oldest, spanned) * self.window as f64 > left;
+        self.marks.push_back(self.best);
+        (self.since, self.energy) = (steps, f.energy);
+        match (flat && stuck, flat && stalled) {
+            (_, true) => Verdict::Stalled,
+            (true, false) => Verdict::Stuck,
+            _ => Verdict::Going,
+        }
     }
 
-    /// Windows the residual needs to fall to the tolerance at this window's rate
-    /// (infinite where it did not fall).
-    fn windows_to_rest(&self) -> f64 {
-        let rate = self.best / self.at_start;
+    /// Windows the residual needs to fall to the tolerance at the rate it fell since
+    /// `then`, `windows` windows ago (infinite where it did not fall).
+    fn windows_to_rest(&self, then: f64, windows: usize) -> f64 {
+        let rate = (self.best / then).powf(1.0 / windows as f64);
         if self.best <= self.tolerance {
             0.0
         } else if rate < 1.0 {
@@ -385,6 +431,22 @@ fn dot(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
         .sum()
 }
 
+/// Σ over bodies of w_i a_i · b_i (a body-weighted [`dot`]).
+fn weighted(a: &[[f64; 3]], b: &[[f64; 3]], w: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(w)
+        .map(|((a, b), w)| w * (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]))
+        .sum()
+}
+
+/// Multiplies body i's entries of `v` by `factor` × w_i.
+fn scale_by(v: &mut [[f64; 3]], factor: f64, w: &[f64]) {
+    for (vi, wi) in v.iter_mut().zip(w) {
+        vi.iter_mut().for_each(|x| *x *= factor * wi);
+    }
+}
+
 /// Stiffness bound K of the stiffest contact for FIRE's and L-BFGS's step scale: 12 ×
 /// its normal stiffness (six contacts, both sides), at least that of a Hertz contact
 /// 1e-3 `max_move` deep.
@@ -403,9 +465,10 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Per-body masses for [`Relaxer::FireMass`], in q-space: m_i = Σ_c K_c (1 + w_ic²) over
-/// i's contacts, K_c the contact's normal stiffness and w_ic = (arm × n) / g_i
-/// its lever arm in q units (0 for a body that does not turn), at least the mean K_c.
+/// Per-body masses for [`Relaxer::FireMass`] and [`Relaxer::LbfgsMass`], in q-space:
+/// m_i = Σ_c K_c (1 + w_ic²) over i's contacts, K_c the contact's normal stiffness and
+/// w_ic = (arm × n) / g_i its lever arm in q units (0 for a body that does not turn),
+/// at least the mean K_c.
 ///
 /// Why this mass: a contact's energy is K_c (u_i − u_j)² / 2 with u_i = n · x_i + w_ic q_i,
 /// and (u_i − u_j)² ≤ 2 u_i² + 2 u_j², u_i² ≤ (1 + w_ic²) |z_i|² (Cauchy–Schwarz, z_i
@@ -509,27 +572,54 @@ pub fn relax_from(
     let mut stall = Stall::new(spec);
     let mut stalled = false;
     let mut relaxer = spec.relaxer;
-    if relaxer == Relaxer::Lbfgs {
+    if matches!(relaxer, Relaxer::Lbfgs | Relaxer::LbfgsMass) {
         if spec.friction > 0.0 {
             return Err(SespError::invalid(
                 "relaxer",
-                "lbfgs",
+                relaxer.name(),
                 "fire, fire-mass or overdamped when friction > 0 \
                  (L-BFGS needs forces that derive from an energy)",
             ));
         }
         let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
+        let precondition = relaxer == Relaxer::LbfgsMass;
         const MEMORY: usize = 8;
         // halvings before a step is taken as blocked by a jump of the energy
         const LINE_SEARCH: usize = 12;
         let mut hist: std::collections::VecDeque<Pair> = std::collections::VecDeque::new();
         let mut fg = generalised(&f, &g, &turns);
+        // Stalls L-BFGS answers by forgetting its history before it calls one final.
+        const RESTARTS: u32 = 3;
+        let mut restarts = 0;
         while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-            if stall.update(steps, &f, &r) {
-                stalled = true;
-                break;
+            match stall.update(steps, &f, &r) {
+                Verdict::Stalled => {
+                    stalled = true;
+                    break;
+                }
+                Verdict::Stuck if restarts < RESTARTS => {
+                    // Curvature pairs from before the network changed can hold the
+                    // directions in a creep (24 half-shapes n = 50: stuck at 6000
+                    // steps, at rest 172 steps after the history was cleared).
+                    restarts += 1;
+                    hist.clear();
+                    continue;
+                }
+                _ => {}
             }
-            // two-loop recursion on the force (minus the gradient): d = H F
+            // two-loop recursion on the force (minus the gradient): d = H F, from
+            // H0 = γ W, W = M⁻¹ (the bodies' Jacobi masses, see [`masses`]) or 1
+            let inverse_mass: Vec<f64> = if precondition {
+                masses(&net, &sys.poses, &g, &turns, k)
+                    .iter()
+                    .map(|m| 1.0 / m)
+                    .collect()
+            } else {
+                vec![1.0; sys.poses.len()]
+            };
+            // a step that no contact's stiffness can overshoot: ½ in M's units (the
+            // mass-weighted stiffness has no eigenvalue above 2), else 1 / K
+            let first = if precondition { 0.5 } else { 1.0 / stiff(&f) };
             let mut q = fg.clone();
             let mut alphas = Vec::with_capacity(hist.len());
             for (sv, yv, rho) in hist.iter().rev() {
@@ -541,12 +631,14 @@ pub fn relax_from(
                 }
                 alphas.push(a);
             }
+            // the newest pair's curvature in W's metric
             let gamma = match hist.back() {
-                Some((sv, yv, _)) => dot(sv, yv) / dot(yv, yv).max(f64::MIN_POSITIVE),
-                None => 1.0 / stiff(&f),
+                Some((sv, yv, _)) => {
+                    dot(sv, yv) / weighted(yv, yv, &inverse_mass).max(f64::MIN_POSITIVE)
+                }
+                None => first,
             };
-            q.iter_mut()
-                .for_each(|a| a.iter_mut().for_each(|x| *x *= gamma));
+            scale_by(&mut q, gamma, &inverse_mass);
             for ((sv, yv, rho), a) in hist.iter().zip(alphas.iter().rev()) {
                 let b = rho * dot(yv, &q);
                 for (qi, si) in q.iter_mut().zip(sv) {
@@ -560,11 +652,8 @@ pub fn relax_from(
             if !(slope > 0.0 && slope.is_finite()) {
                 // not downhill: forget the history, take a plain force step
                 hist.clear();
-                let s0 = 1.0 / stiff(&f);
-                dir = fg
-                    .iter()
-                    .map(|a| [a[0] * s0, a[1] * s0, a[2] * s0])
-                    .collect();
+                dir = fg.clone();
+                scale_by(&mut dir, first, &inverse_mass);
                 slope = dot(&fg, &dir);
             }
             let speed = point_speed(&dir, &g, &r);
@@ -611,7 +700,11 @@ pub fn relax_from(
                 // the depth swing, not at zero): every step along the force climbs,
                 // and the force balance lies past the jump, where no energy descent
                 // leads. FIRE, which follows forces only, takes over from here.
-                relaxer = Relaxer::Fire;
+                relaxer = if precondition {
+                    Relaxer::FireMass
+                } else {
+                    Relaxer::Fire
+                };
                 break;
             }
         }
@@ -622,7 +715,7 @@ pub fn relax_from(
             // largest force moves a point by max_move, then adapt.
             let mut dt = f64::INFINITY;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-                if stall.update(steps, &f, &r) {
+                if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
                 }
@@ -690,7 +783,7 @@ pub fn relax_from(
             let mut alpha = alpha0;
             let mut positive = 0u32;
             while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
-                if stall.update(steps, &f, &r) {
+                if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
                 }
@@ -752,7 +845,7 @@ pub fn relax_from(
                 steps += 1;
             }
         }
-        Relaxer::Lbfgs => {}
+        Relaxer::Lbfgs | Relaxer::LbfgsMass => {}
     }
     // a stalled relaxation stopped short of rest: it is not converged
     let converged = !stalled && at_rest(&f, &r, spec, nc, area);
@@ -824,7 +917,10 @@ mod tests {
         };
         let hits = |s: &mut Stall, residual: &dyn Fn(f64) -> f64, energy: &dyn Fn(f64) -> f64| {
             (0..=300)
-                .filter(|&k| s.update(k, &forces(energy(k as f64), residual(k as f64)), &r))
+                .filter(|&k| {
+                    s.update(k, &forces(energy(k as f64), residual(k as f64)), &r)
+                        == Verdict::Stalled
+                })
                 .collect::<Vec<u64>>()
         };
         let flat = |k: f64| 1.0 + 1e-8 * k;
@@ -844,6 +940,24 @@ mod tests {
         );
         // window 0: off
         assert!(hits(&mut guard(0, 10_000), &|_| 2.0, &flat).is_empty());
+        // a residual that falls 100-fold in a window and then sits for one: stuck for
+        // that window (L-BFGS restarts), not stalled, as the last windows fell fast
+        let halting = |k: f64| {
+            if k < 200.0 {
+                2.0 * 0.01f64.powf(k / 100.0)
+            } else {
+                2e-4
+            }
+        };
+        let verdicts: Vec<Verdict> = {
+            let mut s = guard(100, 10_000);
+            (0..=300)
+                .map(|k| s.update(k, &forces(flat(k as f64), halting(k as f64)), &r))
+                .filter(|v| *v != Verdict::Going)
+                .collect()
+        };
+        assert_eq!(verdicts[0], Verdict::Stuck, "{verdicts:?}");
+        assert!(!verdicts.contains(&Verdict::Stalled), "{verdicts:?}");
     }
 
     /// 30 bodies piled in a corner: deep overlaps, some nearly coincident.
@@ -880,6 +994,7 @@ mod tests {
             Relaxer::Fire,
             Relaxer::FireMass,
             Relaxer::Lbfgs,
+            Relaxer::LbfgsMass,
         ] {
             let mut sys = System {
                 shapes: &shapes,
@@ -914,7 +1029,12 @@ mod tests {
                     poses,
                     pbox: PeriodicBox::new(side, side).unwrap(),
                 };
-                for relaxer in [Relaxer::Fire, Relaxer::FireMass, Relaxer::Lbfgs] {
+                for relaxer in [
+                    Relaxer::Fire,
+                    Relaxer::FireMass,
+                    Relaxer::Lbfgs,
+                    Relaxer::LbfgsMass,
+                ] {
                     let mut sys = sys.clone();
                     let spec = RelaxSpec {
                         dt_factor,
@@ -946,6 +1066,7 @@ mod tests {
             Relaxer::Fire,
             Relaxer::FireMass,
             Relaxer::Lbfgs,
+            Relaxer::LbfgsMass,
         ] {
             for b in [
                 Pose::new(3.3, 3.2, 1.3),
@@ -1120,14 +1241,19 @@ mod tests {
             poses: pile(),
             pbox: PeriodicBox::new(12.0, 12.0).unwrap(),
         };
-        let frictional = RelaxSpec {
-            friction: 0.3,
-            ..spec(Relaxer::Lbfgs)
-        };
-        let err = relax(&mut sys.clone(), &frictional)
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("relaxer"), "{err}");
+        for relaxer in [Relaxer::Lbfgs, Relaxer::LbfgsMass] {
+            let frictional = RelaxSpec {
+                friction: 0.3,
+                ..spec(relaxer)
+            };
+            let err = relax(&mut sys.clone(), &frictional)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("relaxer") && err.contains(relaxer.name()),
+                "{err}"
+            );
+        }
         // Disks have one contact per pair, so the energy has no jumps and L-BFGS never
         // hands over to FIRE: its energy falls at every evaluation it accepts, and it
         // needs fewer evaluations than FIRE to the same rest.
