@@ -145,10 +145,10 @@ pub struct RelaxSpec {
     /// A relaxation is *stalled*, and stops unconverged, when over this many steps its
     /// energy has changed by less than 1e-4 of itself and its worst residual (force,
     /// torque / R, over the mean force) has fallen too slowly to reach `tolerance`
-    /// within `max_steps`, at the rate of this window and of the last four (0: never):
-    /// a guard against runs that cannot reach rest, whose states are never counted as
-    /// at rest. A slow relaxation is not cut. Where only this window's rate is too slow,
-    /// L-BFGS clears its history (at most three times) and goes on.
+    /// within `max_steps` at the rate of the last four windows (0: never): a guard
+    /// against runs that cannot reach rest, whose states are never counted as at rest.
+    /// A slow relaxation is not cut. Where only this window's rate is too slow, L-BFGS
+    /// clears its history (at most three times) and goes on.
     pub stall_window: u64,
     /// The relaxer.
     pub relaxer: Relaxer,
@@ -306,10 +306,12 @@ impl Stall {
         let stalled = self.windows_to_rest(oldest, spanned) * self.window as f64 > left;
         self.marks.push_back(self.best);
         (self.since, self.energy) = (steps, f.energy);
-        match (flat && stuck, flat && stalled) {
-            (_, true) => Verdict::Stalled,
-            (true, false) => Verdict::Stuck,
-            _ => Verdict::Going,
+        if flat && stalled {
+            Verdict::Stalled
+        } else if flat && stuck {
+            Verdict::Stuck
+        } else {
+            Verdict::Going
         }
     }
 
