@@ -348,3 +348,40 @@ fn a_squircle_side_against_a_corner_is_integrated_without_false_splits() {
         1e-4,
     );
 }
+
+#[test]
+fn a_force_across_a_change_of_nearest_feature_has_no_sawtooth() {
+    // Two n = 50 half-shapes (t = 0.2) whose centre lines cross: along each line the
+    // nearest feature of the other changes side at the crossing, where the depth's
+    // slope and the force's integrand flip. The bracket around the change was bisected
+    // 24 times and its gap integrated by the trapezoid rule: as b slid by 5e-9 the
+    // bisection's grid slid past the change and the net force on b wobbled by 2e-4 of
+    // itself, a sawtooth of period ~1e-8 (the noise floor of stalled n = 50 packings).
+    // Along 3e-7 of sliding the force must now follow a straight line to 1e-8 of itself.
+    let shape = sesp(50.0, PI, 0.2);
+    let pa = Pose::new(2.0, 2.0, 0.0);
+    let at = |dx: f64| Pose::new(2.3 + dx, 3.12, 0.4);
+    let fx: Vec<f64> = (0..60)
+        .map(|k| totals(&shape, &pa, &shape, &at(5e-9 * k as f64)).1[0])
+        .collect();
+    let slope = (fx[59] - fx[0]) / 59.0;
+    let wobble = fx
+        .iter()
+        .enumerate()
+        .map(|(k, f)| (f - fx[0] - slope * k as f64).abs())
+        .fold(0.0, f64::max);
+    assert!(fx[0].abs() > 1e-7, "no force: {}", fx[0]);
+    assert!(
+        wobble <= 1e-8 * fx[0].abs(),
+        "force wobbles by {wobble:.3e} of {:.3e}",
+        fx[0]
+    );
+    check(
+        "n = 50 corner across arms",
+        &shape,
+        &pa,
+        &shape,
+        &at(0.0),
+        1e-5,
+    );
+}

@@ -446,10 +446,27 @@ const SPLITS: u32 = 4;
 /// three: n = 1 pairs 5–12 % slower, forces the same to the gradient test's 1e-5).
 const PARAMETRIC_SPAN: f64 = 0.1;
 
-/// Halvings of the bracket around a change of the other line's nearest feature: the
-/// gap left, 2⁻²⁴ ≈ 6e-8 of a node spacing, is integrated by the trapezoid rule, an
-/// error of O(gap²) in U (the integrand is continuous across the change).
+/// Halvings of the bracket around a change of the other line's nearest feature where
+/// the foot moves on continuously (a piece gives way to its end vertex): the gap left,
+/// 2⁻²⁴ ≈ 6e-8 of a node spacing, is integrated by the trapezoid rule, an error of
+/// O(gap²) in U and in the force, whose integrands are both continuous there.
 const SWITCH_HALVINGS: u32 = 24;
+
+/// Halvings where the force's integrand jumps: the foot jumps (one arm of a cusp or
+/// corner to the other) or the centre lines cross (the normal flips; `Pass::jumps`).
+/// The trapezoid is then wrong by O(gap × jump), and as the bisection's grid slides
+/// past the change that error is a sawtooth in the poses. At 24 halvings it was 2e-4 of a corner-on-arms
+/// pair's force (n = 50, crossing lines), a noise floor on which L-BFGS stalled in n = 50 packings near
+/// jamming; at 48 (a gap of 4e-15) it is at rounding (docs/hard_cases.md).
+const JUMP_HALVINGS: u32 = 48;
+
+/// Feet this far apart across a bracket are on two sides of a jump.
+const FOOT_JUMP: f64 = 1e-6;
+
+/// Depth slopes dg/du this different across a bracket are on two sides of a crossing
+/// of the centre lines (where the slope flips sign; a smooth slope changes by about
+/// its curvature × the gap, 6e-8 × a node spacing, across a continuous change).
+const SLOPE_JUMP: f64 = 1e-6;
 
 /// A Gauss interval is halved where its chord × the distance's bend exceeds this (a
 /// vertex of the other line closer than 4 chords, or a piece as sharply curved).
@@ -1088,10 +1105,14 @@ impl Pass<'_, '_> {
     }
 
     /// Where Y's nearest feature changes between a and b: the last evaluation with a's
-    /// feature and the first with another (bisection to [`SWITCH_HALVINGS`]).
+    /// feature and the first with another (bisection to [`SWITCH_HALVINGS`], or to
+    /// [`JUMP_HALVINGS`] where the foot jumps).
     fn switch(&self, mut a: Eval, mut b: Eval, seg: i64) -> (Eval, Eval) {
         let fa = a.foot.feature;
-        for _ in 0..SWITCH_HALVINGS {
+        for k in 0..JUMP_HALVINGS {
+            if k >= SWITCH_HALVINGS && !Self::jumps(&a, &b) {
+                break;
+            }
             let mid = 0.5 * (a.u + b.u);
             if !(mid > a.u && mid < b.u) {
                 break;
@@ -1104,6 +1125,14 @@ impl Pass<'_, '_> {
             }
         }
         (a, b)
+    }
+
+    /// Whether the force's integrand jumps between a and b, two sides of a change of
+    /// feature: the foot jumps (feet more than [`FOOT_JUMP`] apart), or the centre
+    /// lines cross (the depth's slope flips, by more than [`SLOPE_JUMP`]).
+    fn jumps(a: &Eval, b: &Eval) -> bool {
+        let (pa, pb) = (a.foot.jet.p, b.foot.jet.p);
+        super::norm(pa[0] - pb[0], pa[1] - pb[1]) > FOOT_JUMP || (a.dg - b.dg).abs() > SLOPE_JUMP
     }
 
     /// Gauss nodes (u, du weight) on [l, r].
