@@ -385,3 +385,47 @@ fn a_force_across_a_change_of_nearest_feature_has_no_sawtooth() {
         1e-5,
     );
 }
+
+#[test]
+fn a_steep_fall_into_a_flat_tail_is_integrated_to_its_gradient() {
+    // Two n = 50 half-shapes (t = 0.2) of a 64-body packing that stalled at φ = 0.43:
+    // along b's first segment the depth falls from 4.2e-3 at b's tip with slope −1
+    // into a tail within ±1e-5 of zero (a's face lying almost flat beyond the tip), and
+    // the root the span ends at wanders along the tail as b moves. One Gauss interval
+    // over tip and tail had the energy 3 % low, with an error that moved with the
+    // poses: −∂U/∂y_b was −6.3e-4 against the law's −1.1e-5, every L-BFGS step uphill.
+    // Split at the linear model's root from the tip, the force is −∇U again and the
+    // energy moves smoothly as b slides along the tail.
+    let shape = sesp(50.0, PI, 0.2);
+    let pa = Pose::new(
+        7.813_211_559_744_805,
+        6.352_893_879_789_486_5,
+        -0.087_462_069_238_002_05,
+    );
+    let at = |dy: f64| {
+        Pose::new(
+            7.029_349_895_980_935,
+            6.622_385_623_750_493 + dy,
+            3.054_323_887_997_771,
+        )
+    };
+    check(
+        "n = 50 tip on a flat tail",
+        &shape,
+        &pa,
+        &shape,
+        &at(0.0),
+        1e-5,
+    );
+    let energy: Vec<f64> = (-6..=6)
+        .map(|k| totals(&shape, &pa, &shape, &at(2e-6 * k as f64)).0)
+        .collect();
+    let (first, last) = (energy[0], energy[12]);
+    for (k, e) in energy.iter().enumerate() {
+        let line = first + (last - first) * k as f64 / 12.0;
+        assert!(
+            (e - line).abs() < 1e-4 * e,
+            "step {k}: {e} off the line {line}"
+        );
+    }
+}

@@ -468,6 +468,19 @@ const FOOT_JUMP: f64 = 1e-6;
 /// its curvature × the gap, 6e-8 × a node spacing, across a continuous change).
 const SLOPE_JUMP: f64 = 1e-6;
 
+/// Splits of a Gauss interval at the linear model's root from a deep end
+/// ([`Pass::integrate_knees`]).
+const KNEE_SPLITS: u32 = 3;
+
+/// A deep end's slope must exceed the far end's by 1 / this for a knee split
+/// ([`Pass::knee`]); the split point reaches the far end as the ratio rises to it.
+const KNEE: f64 = 0.1;
+
+/// A knee's far end must also be this much shallower than its deep end, in units of
+/// [`KNEE`]: the split is for a fall into a near-zero tail, not for a rise out of a
+/// shallow minimum (crossing centre lines, where the linear model's root is no root).
+const TAIL: f64 = 10.0;
+
 /// A Gauss interval is halved where its chord × the distance's bend exceeds this (a
 /// vertex of the other line closer than 4 chords, or a piece as sharply curved).
 const SHARP: f64 = 0.25;
@@ -1135,6 +1148,31 @@ impl Pass<'_, '_> {
         super::norm(pa[0] - pb[0], pa[1] - pb[1]) > FOOT_JUMP || (a.dg - b.dg).abs() > SLOPE_JUMP
     }
 
+    /// Where [l, r] is split at a knee ([`Pass::integrate_knees`]), and the end to
+    /// start from. From the deep end e (g > 0, falling into the interval) the linear
+    /// model's root lies g / |g'| in; the interval bends there into a tail when the far
+    /// end is both flatter and shallower: ρ, the larger of the slope ratio and
+    /// [`TAIL`] × the depth ratio, is small. The split point slides from that root
+    /// (ρ = 0) to the far end (ρ = [`KNEE`]), where it leaves nothing to split: it is
+    /// continuous in the poses, and a profile of one steady slope is never split.
+    fn knee<'e>(l: &'e Eval, r: &'e Eval) -> Option<(f64, &'e Eval)> {
+        let width = r.u - l.u;
+        let reach = |deep: &Eval, far: &Eval, inward: f64| {
+            let falling = deep.g > 0.0 && inward * deep.dg < 0.0;
+            let root = deep.g / deep.dg.abs();
+            // a tail: the far end both flatter and shallower (near zero)
+            let ratio = (far.dg.abs() / deep.dg.abs()).max(TAIL * far.g.max(0.0) / deep.g);
+            (falling && root < width && ratio < KNEE).then(|| root + (width - root) * ratio / KNEE)
+        };
+        let from_l = reach(l, r, 1.0).map(|d| (l.u + d, l));
+        let from_r = reach(r, l, -1.0).map(|d| (r.u - d, r));
+        let pick = match (from_l, from_r) {
+            (Some(a), Some(b)) => Some(if a.0 - l.u <= r.u - b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        };
+        pick.filter(|&(u, _)| u > l.u && u < r.u)
+    }
+
     /// Gauss nodes (u, du weight) on [l, r].
     fn nodes_on(l: f64, r: f64) -> [(f64, f64); NODES] {
         let (c, h) = (0.5 * (l + r), 0.5 * (r - l));
@@ -1144,8 +1182,38 @@ impl Pass<'_, '_> {
     /// Integrates [l, r] of X's segment `seg` (g ≥ 0 between) into `comp`, split where
     /// Y's nearest feature changes (at most `splits` more times).
     fn integrate(&self, l: Eval, r: Eval, seg: i64, splits: u32, grade: u32, comp: &mut Component) {
+        self.integrate_knees(l, r, seg, splits, grade, KNEE_SPLITS, comp);
+    }
+
+    /// [`Pass::integrate`] with `knees` splits left at the linear model's root from a
+    /// deep end. A steep fall into a near-flat tail (a tip pressed in, the other
+    /// body's face lying almost flat beyond it) puts the overlap's weight within
+    /// g / |g'| of the deep end, a boundary layer that one Gauss interval over the
+    /// whole tail does not resolve (3 % of a patch's energy, and an error that moved
+    /// with the poses: docs/hard_cases.md). The split point moves continuously with the
+    /// poses and reaches the far end exactly where the layer fills the interval, so
+    /// the quadrature stays continuous where the split begins.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate_knees(
+        &self,
+        l: Eval,
+        r: Eval,
+        seg: i64,
+        splits: u32,
+        grade: u32,
+        knees: u32,
+        comp: &mut Component,
+    ) {
         if r.u <= l.u {
             return;
+        }
+        if knees > 0 {
+            if let Some((u, warm)) = Self::knee(&l, &r) {
+                let mid = self.eval(u, seg, Self::warm(warm));
+                self.integrate_knees(l, mid, seg, splits, grade, knees - 1, comp);
+                self.integrate_knees(mid, r, seg, splits, grade, knees - 1, comp);
+                return;
+            }
         }
         // Gauss nodes resolve a few oscillations of the parameter's trigonometry per
         // interval: a parametric angle (corners, cusps) crowds its points near the
@@ -1165,7 +1233,7 @@ impl Pass<'_, '_> {
                     let u = l.u + (r.u - l.u) * k as f64 / parts;
                     self.eval(u, seg, Self::warm(&prev))
                 };
-                self.integrate(prev, next, seg, splits, grade, comp);
+                self.integrate_knees(prev, next, seg, splits, grade, knees, comp);
                 prev = next;
             }
             return;
@@ -1186,8 +1254,8 @@ impl Pass<'_, '_> {
             let sharp = evals.iter().chain([&l, &r]).any(|e| e.bend * chord > SHARP);
             if sharp {
                 let mid = self.eval(0.5 * (l.u + r.u), seg, Self::warm(&l));
-                self.integrate(l, mid, seg, splits, grade - 1, comp);
-                self.integrate(mid, r, seg, splits, grade - 1, comp);
+                self.integrate_knees(l, mid, seg, splits, grade - 1, knees, comp);
+                self.integrate_knees(mid, r, seg, splits, grade - 1, knees, comp);
                 return;
             }
         }
@@ -1199,9 +1267,9 @@ impl Pass<'_, '_> {
                     // the gap between the two sides by the trapezoid rule (the
                     // integrand is continuous across it: an error of O(gap²))
                     let (a, b) = self.switch(last, *e, seg);
-                    self.integrate(l, a, seg, splits - 1, grade, comp);
+                    self.integrate_knees(l, a, seg, splits - 1, grade, knees, comp);
                     self.push_gap(&a, &b, seg, comp);
-                    self.integrate(b, r, seg, splits - 1, grade, comp);
+                    self.integrate_knees(b, r, seg, splits - 1, grade, knees, comp);
                     return;
                 }
                 last = *e;
