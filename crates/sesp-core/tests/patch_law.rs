@@ -420,9 +420,10 @@ fn a_steep_fall_into_a_flat_tail_is_integrated_to_its_gradient() {
     let energy: Vec<f64> = (-6..=6)
         .map(|k| totals(&shape, &pa, &shape, &at(2e-6 * k as f64)).0)
         .collect();
-    let (first, last) = (energy[0], energy[12]);
+    let steps = (energy.len() - 1) as f64;
+    let (first, last) = (energy[0], energy[energy.len() - 1]);
     for (k, e) in energy.iter().enumerate() {
-        let line = first + (last - first) * k as f64 / 12.0;
+        let line = first + (last - first) * k as f64 / steps;
         assert!(
             (e - line).abs() < 1e-4 * e,
             "step {k}: {e} off the line {line}"
