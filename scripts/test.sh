@@ -10,5 +10,6 @@ cargo nextest run --workspace --exclude sesp-py --no-fail-fast
 cargo test --doc -p sesp-core --quiet
 ruff check python tests scripts
 ruff format --check python tests scripts
-# Run from tests/ so `import sesp` finds the installed wheel, not the source tree.
-python3 -m pytest -q -p no:cacheprovider tests
+# Two workers (pytest-xdist): the longest packing (marked `longest`, ~35 min on one core)
+# runs on one while the other works through the rest; worksteal rebalances the tail.
+python3 -m pytest -q -p no:cacheprovider -n 2 --dist worksteal tests
