@@ -322,10 +322,10 @@ def test_flat_faced_chevrons_relax_to_rest_at_every_increment():
 )
 def test_faces_and_cusps_relax_to_rest_at_every_increment(n):
     """64 half-shapes (psi = pi, t = 0.2) of cusps (n = 0.5), straight faces (n = 1) and
-    squircle sides (n = 8, and n = 50: near-square corners of radius ~0.01), compressed to
-    RCP with the default relaxer: every accepted increment is at rest by the force
-    criterion, none stalled; the onset comes no later than RCP, and a jammed state has a
-    backbone (fewer than half its bodies rattlers)."""
+    squircle sides (n = 8, and n = 50: near-square, centre-line corners of radius 0.028),
+    compressed to RCP with the default relaxer: every accepted increment is at rest by the
+    force criterion, none stalled; the onset comes no later than RCP, and a jammed state
+    has a backbone (fewer than half its bodies rattlers)."""
     run = sesp.pack(sesp.Shape.sesp(n, math.pi, 0.2), 64, seed=1, progress=False)
     _assert_at_rest_with_a_backbone(run)
 
