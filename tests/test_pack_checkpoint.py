@@ -11,6 +11,7 @@ import sys
 import time
 
 import pytest
+from subprocesses import interrupted
 
 import sesp
 from sesp import _container
@@ -60,6 +61,24 @@ def test_ctrl_c_then_a_rerun_continues(small, tmp_path):
     b = sesp.pack(DISKS, [16, 16], checkpoint=ck, **ARGS)
     assert b.resumed_at == 11
     same_run(b, small)
+
+
+def test_ctrl_c_is_heard_inside_a_relaxation():
+    # an increment that cannot reach its 1e-13 rest for minutes (300 half-shapes pushed
+    # from φ = 0.1 to 0.6 in one step): Ctrl-C used to wait for it to end
+    code = (
+        "import math, sesp\n"
+        "shape = sesp.Shape.sesp(2, math.pi, 0.1)\n"
+        "print('start', flush=True)\n"
+        "try:\n"
+        "    sesp.pack(shape, 300, seed=1, phi_step=0.5, tolerance=1e-13, stall_window=0,\n"
+        "              max_steps=10**9, rigidity=False, progress=False)\n"
+        "except sesp.Interrupted as stop:\n"
+        "    print(stop.partial.table.height, round(stop.partial.table['phi'][-1], 9))\n"
+    )
+    rc, out, seconds = interrupted(code, after=3.0)
+    assert rc == 0 and out.split() == ["1", "0.1"], out  # the start row only
+    assert seconds < 5.0, f"{seconds:.1f} s from Ctrl-C to the end"
 
 
 @pytest.mark.slow

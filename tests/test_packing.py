@@ -129,6 +129,7 @@ def test_lbfgs_same_run_on_one_and_two_threads(relaxer):
         ({"shapes": sesp.Shape.disk(0.5), "counts": 10**12}, r"counts = \[1000000000000\].*needs"),
         ({"phi_step": 1e-12}, r"phi_step = 1e-12 is out of range.*increments"),
         ({"checkpoint": 5}, "checkpoint = 5 must be a file path"),
+        ({"early_verdict": "yes"}, "early_verdict = 'yes' must be True or False"),
         ({"checkpoint": "no/such/folder/run.ckpt"}, "folder 'no/such/folder' does not exist"),
     ],
 )

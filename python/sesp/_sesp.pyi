@@ -160,6 +160,7 @@ def pack(
     matrix_tol: float | None = None,
     friction: float = 0.0,
     until: str = "rcp",
+    early_verdict: bool = True,
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

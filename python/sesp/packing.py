@@ -392,6 +392,7 @@ def pack(
     checkpoint: str | Path | None = None,
     friction: float = 0.0,
     until: str = "rcp",
+    early_verdict: bool = True,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
     and beyond; see the module docs.
@@ -467,9 +468,16 @@ def pack(
             transition is located. Its rows are the full run's up to there, bit for bit;
             the later transitions are NaN. A study of φ_J alone saves the compression to
             RCP (``"rlp"`` needs ``rigidity``).
+        early_verdict: judge a bisection trial that is reverted anyway (found jammed or
+            too deep by an increment above 2 × ``precision``) before it is at rest, by
+            wide margins (a residual within 100 tolerances, pressure 100 × the onset's,
+            overlap 1.5 × ``rcp_overlap``). Such a trial is no row; the rows are those of
+            a run without it in every test, and fewer steps are rejected
+            (docs/decisions.md). False relaxes every trial to rest.
 
-    Ctrl-C stops after the current increment and raises :class:`sesp.Interrupted` whose
-    ``partial`` is the PackingRun so far (with ``checkpoint``, a rerun continues it).
+    Ctrl-C stops within a few relaxation steps and raises :class:`sesp.Interrupted`
+    whose ``partial`` is the PackingRun up to the last accepted increment (the one being
+    relaxed is dropped; with ``checkpoint``, a rerun continues it).
     """
     shapes = shape_list(shapes)
     c = np.array(_convert.counts("counts", counts, len(shapes)), dtype=np.int64)
@@ -508,6 +516,8 @@ def pack(
             "(the rigidity matrix) or False"
         )
     matrix_tol = 1e-8 if rigidity == "matrix" else None
+    if not isinstance(early_verdict, bool):
+        raise ParameterError(f"early_verdict = {early_verdict!r} must be True or False")
     if until not in UNTIL:
         raise ParameterError(f"until = {until!r} must be one of {UNTIL}")
     if until == "rlp" and rigidity is False:
@@ -557,6 +567,7 @@ def pack(
         "frame_every": frame_every,
         "friction": friction,
         "until": until,
+        "early_verdict": bool(early_verdict),
         "sesp_version": _sesp.__version__,
     }
     if checkpoint is not None:
@@ -615,6 +626,7 @@ def pack(
             matrix_tol,
             friction,
             until,
+            bool(early_verdict),
         )
     parameters = parameters | {"seconds": time.perf_counter() - t0}
     run = PackingRun(raw, shapes, start.species, start, parameters)

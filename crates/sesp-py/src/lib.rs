@@ -445,26 +445,50 @@ fn watched_keep<T: Send>(
     progress: Option<Py<PyAny>>,
     work: impl FnOnce(&mut dyn sampling::streams::Monitor) -> Result<T, SespError> + Send,
 ) -> (PyResult<T>, Option<PyErr>) {
-    let mut failure: Option<PyErr> = None;
-    let result = guarded(py, || {
-        let mut monitor = |done: u64, total: u64, value: f64| {
-            Python::attach(|py| {
-                let step = py.check_signals().and_then(|_| match &progress {
-                    Some(cb) => cb.call1(py, (done, total, value)).map(|_| ()),
-                    None => Ok(()),
+    let mut monitor = PyMonitor {
+        progress,
+        failure: None,
+    };
+    let result = guarded(py, || work(&mut monitor));
+    (result, monitor.failure)
+}
+
+/// The engine's monitor from Python: Ctrl-C (checked at every report and every poll
+/// inside a unit of work) and the `progress` callable (at reports only). The first
+/// Python error stops the work and is kept.
+struct PyMonitor {
+    progress: Option<Py<PyAny>>,
+    failure: Option<PyErr>,
+}
+
+impl PyMonitor {
+    fn check(&mut self, report: Option<(u64, u64, f64)>) -> bool {
+        Python::attach(|py| {
+            let step = py
+                .check_signals()
+                .and_then(|_| match (&self.progress, report) {
+                    (Some(cb), Some(args)) => cb.call1(py, args).map(|_| ()),
+                    _ => Ok(()),
                 });
-                match step {
-                    Ok(()) => true,
-                    Err(e) => {
-                        failure = Some(e);
-                        false
-                    }
+            match step {
+                Ok(()) => true,
+                Err(e) => {
+                    self.failure = Some(e);
+                    false
                 }
-            })
-        };
-        work(&mut monitor)
-    });
-    (result, failure)
+            }
+        })
+    }
+}
+
+impl sampling::streams::Monitor for PyMonitor {
+    fn update(&mut self, done: u64, total: u64, value: f64) -> bool {
+        self.check(Some((done, total, value)))
+    }
+
+    fn keep_going(&mut self) -> bool {
+        self.check(None)
+    }
 }
 
 /// [`watched_keep`] for methods that keep nothing when stopped: the Python error wins.
@@ -982,7 +1006,7 @@ fn frame_dict<'py>(
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0, until="rcp"))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0, until="rcp", early_verdict=true))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,
@@ -1012,6 +1036,7 @@ fn pack<'py>(
     matrix_tol: Option<f64>,
     friction: f64,
     until: &str,
+    early_verdict: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     use sesp_core::dynamics::{PackSpec, RelaxSpec, Until};
     let until = match until {
@@ -1054,6 +1079,7 @@ fn pack<'py>(
         matrix_tol,
         frame_every,
         until,
+        early_verdict,
     };
     let partial = match resume_from {
         Some(b) => Some(sesp_core::dynamics::Packing::from_bytes(b).map_err(|e| to_py(py, e))?),

@@ -14,6 +14,8 @@ pub use forces::{elastic, Forces, PairContact, PairList, System};
 pub use friction::Spring;
 pub use pack::{
     finished, pack, rattlers, resume, start, Crossing, Frame, PackSpec, Packing, Row, Until,
-    ONSET_REFINEMENT,
+    EARLY_MARGIN, EARLY_OVERLAP, EARLY_RESIDUAL, ONSET_REFINEMENT, POLL_STEPS,
 };
-pub use relax::{relax, relax_from, RelaxOutcome, RelaxSpec, Relaxer, MAX_FRICTION};
+pub use relax::{
+    relax, relax_from, relax_watched, Progress, RelaxOutcome, RelaxSpec, Relaxer, MAX_FRICTION,
+};

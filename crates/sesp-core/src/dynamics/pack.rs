@@ -26,10 +26,19 @@
 //!   thinnest particle thickness; beyond it contacts are aphysical. Where the first
 //!   jammed trial is already that deep (stiff faces), the onset is bisected
 //!   [`ONSET_REFINEMENT`] times finer than `precision` before RCP is settled.
+//!
+//! A trial found crossing by an increment above 2 × `precision` is reverted whatever its
+//! rest looks like; only its verdict counts. With [`PackSpec::early_verdict`] it is
+//! judged once it is near force balance and past a transition by wide margins, instead
+//! of being relaxed to rest: a jammed trial well above the onset creeps towards its rest
+//! for thousands of steps that no row would show. A relaxation also asks the monitor
+//! to go on every [`POLL_STEPS`] steps, so a stop (Ctrl-C) drops the trial being
+//! relaxed instead of waiting for it; the run then stands at its last accepted
+//! increment, as its last checkpoint does.
 
 use super::forces::{disk_flags, PairContact, System};
 use super::friction::Spring;
-use super::relax::{relax_from, RelaxSpec};
+use super::relax::{relax_from, relax_watched, Progress, RelaxSpec};
 use crate::error::{Result, SespError};
 use crate::geometry::{PeriodicBox, Pose, Shape, ShapeKind};
 use crate::sampling::streams::Monitor;
@@ -90,7 +99,27 @@ pub struct PackSpec {
     /// Stop once this transition is located (RCP, φ_max and the box's size stop the
     /// run in any case). The rows up to there are the same bits as a full run's.
     pub until: Until,
+    /// Whether a bisection trial that will be reverted anyway (found crossing by an
+    /// increment above 2 × `precision`, so never kept) may be judged before rest:
+    /// once its residual is within [`EARLY_RESIDUAL`] × the tolerance and it is
+    /// jammed by [`EARLY_MARGIN`] × `onset_pressure` or deeper than
+    /// [`EARLY_OVERLAP`] × `rcp_overlap`. Such a state is no result (no row, no frame);
+    /// only its verdict halves the increment, so the rows are those of a run without
+    /// it wherever the margins hold, and the saving is in `rejected_steps`.
+    pub early_verdict: bool,
 }
+
+/// An early verdict waits until the worst residual is within this many tolerances:
+/// the pressure and overlaps of a state that close to force balance are those of its
+/// rest to within the margins below.
+pub const EARLY_RESIDUAL: f64 = 100.0;
+/// An early "jammed" needs the pressure scale this many times `onset_pressure`.
+pub const EARLY_MARGIN: f64 = 100.0;
+/// An early "too deep" needs the largest overlap this many times `rcp_overlap`.
+pub const EARLY_OVERLAP: f64 = 1.5;
+/// A relaxation asks the monitor whether to go on every this many steps
+/// ([`Monitor::keep_going`]): at 500 bodies about half a second.
+pub const POLL_STEPS: u64 = 16;
 
 /// One increment's observables.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -270,12 +299,17 @@ pub fn rattlers(
     friction: bool,
 ) -> Vec<bool> {
     let need = crate::rigidity::needed_contacts(&disk_flags(shapes, species), friction);
+    rattlers_needing(&need, network, friction)
+}
+
+/// [`rattlers`] with each body's needed count given.
+fn rattlers_needing(need: &[u32], network: &[PairContact], friction: bool) -> Vec<bool> {
     let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(network.len());
     for c in network {
         let bars = if friction { 1 } else { c.patch.bars.max(1) };
         pairs.extend(std::iter::repeat_n((c.i, c.j), bars as usize));
     }
-    crate::rigidity::rattlers(&need, &pairs)
+    crate::rigidity::rattlers(need, &pairs)
 }
 
 fn row(
@@ -360,6 +394,35 @@ fn row(
             m => slip.iter().filter(|&&s| s).count() as f64 / m as f64,
         },
     })
+}
+
+/// What an early verdict ([`PackSpec::early_verdict`]) judges a trial by.
+struct Judged<'a> {
+    spec: &'a PackSpec,
+    thin: f64,
+    area: f64,
+    /// Contacts each body needs not to be a rattler.
+    need: &'a [u32],
+    onset_found: bool,
+}
+
+impl Judged<'_> {
+    /// Whether the state, not yet at rest, crosses a transition by the margins: jammed
+    /// (pressed, with a backbone) while the onset is still sought, or too deep for RCP.
+    fn crosses(&self, now: &Progress) -> bool {
+        let spec = self.spec;
+        if now.residual() > EARLY_RESIDUAL * spec.relax.tolerance {
+            return false;
+        }
+        let deep = now.forces.max_depth / self.thin > EARLY_OVERLAP * spec.rcp_overlap;
+        let pressure = now.forces.virial / (2.0 * self.area) / spec.relax.stiffness;
+        let pressed = !self.onset_found
+            && pressure > EARLY_MARGIN * spec.onset_pressure
+            && rattlers_needing(self.need, now.network, spec.relax.friction > 0.0)
+                .iter()
+                .any(|&rattler| !rattler);
+        deep || pressed
+    }
 }
 
 /// What every stage of a run derives from its inputs: validated once per call, so a
@@ -563,6 +626,8 @@ pub fn resume(
     } else {
         i64::MAX
     };
+    let frictional = spec.relax.friction > 0.0;
+    let need = crate::rigidity::needed_contacts(&disk_flags(sys.shapes, sys.species), frictional);
     while !finished(&p, spec) {
         let phi = p.last.phi;
         let target = (phi + p.step).min(spec.phi_max);
@@ -587,12 +652,51 @@ pub fn resume(
                     .map(|q| Pose::new(q.x * scale, q.y * scale, q.angle))
                     .collect();
                 let t = Instant::now();
-                let out = relax_from(
+                // a trial found crossing by this increment is reverted, not kept
+                let early = spec.early_verdict && p.step > 2.0 * spec.precision;
+                let onset_found = p.onset.is_some();
+                let area = next.lx * next.ly;
+                let (mut halted, mut calls) = (false, 0u64);
+                let mut watch = |now: &Progress| {
+                    calls += 1;
+                    if calls % POLL_STEPS == 0 && !monitor.keep_going() {
+                        halted = true;
+                        return false;
+                    }
+                    let judged = Judged {
+                        spec,
+                        thin: prep.thin,
+                        area,
+                        need: &need,
+                        onset_found,
+                    };
+                    !(early && judged.crosses(now))
+                };
+                let out = relax_watched(
                     &mut sys,
                     &prep.relax,
                     p.last.springs.clone(),
                     (scale - 1.0) / scale,
+                    &mut watch,
                 )?;
+                if halted {
+                    // Ctrl-C inside a relaxation: the unfinished trial is dropped; the
+                    // run stands at its last accepted increment, as checkpointed.
+                    p.interrupted = true;
+                    checkpoint(&p);
+                    return Ok(p);
+                }
+                if out.stopped {
+                    // judged crossing before rest: reverted like any wide crossing
+                    if let Some(old) = p.top.take() {
+                        p.rejected_steps += old.row.steps;
+                    }
+                    p.rejected_steps += out.steps;
+                    p.bracket = target;
+                    p.step *= 0.5;
+                    p.bracket_step = p.step;
+                    continue;
+                }
                 let r = row(
                     &sys,
                     &out,

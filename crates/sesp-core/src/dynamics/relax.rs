@@ -170,6 +170,8 @@ pub struct RelaxOutcome {
     /// Whether it stopped because it stalled (see [`RelaxSpec::stall_window`]) short of
     /// the force criterion.
     pub stalled: bool,
+    /// Whether the watcher of [`relax_watched`] stopped it (then not converged).
+    pub stopped: bool,
     /// Forces at the final state.
     pub forces: Forces,
     /// Number of contact patches at the final state.
@@ -180,6 +182,25 @@ pub struct RelaxOutcome {
     pub network: Vec<super::forces::PairContact>,
     /// The tangential springs of `network`'s contacts, in its order (empty when μ = 0).
     pub springs: Vec<Spring>,
+}
+
+/// What a relaxation's watcher ([`relax_watched`]) sees before each step.
+pub struct Progress<'a> {
+    /// Steps taken so far.
+    pub steps: u64,
+    /// Forces at the current state.
+    pub forces: &'a Forces,
+    /// The current contact network.
+    pub network: &'a [super::forces::PairContact],
+    radii: &'a [f64],
+}
+
+impl Progress<'_> {
+    /// The worst residual over the mean contact force (max over bodies of |F| and
+    /// |τ| / R): the rest criterion's measure, at rest below `tolerance`.
+    pub fn residual(&self) -> f64 {
+        residual(self.forces, self.radii)
+    }
 }
 
 /// Per-body constants: radius of gyration about the origin and bounding radius.
@@ -330,6 +351,20 @@ impl Stall {
 }
 
 type Net = Vec<super::forces::PairContact>;
+
+fn progress<'a>(
+    steps: u64,
+    forces: &'a Forces,
+    network: &'a Net,
+    radii: &'a [f64],
+) -> Progress<'a> {
+    Progress {
+        steps,
+        forces,
+        network,
+        radii,
+    }
+}
 
 /// One L-BFGS memory pair: the step s, the force change y (old − new), 1 / (s · y).
 type Pair = (Vec<[f64; 3]>, Vec<[f64; 3]>, f64);
@@ -519,6 +554,19 @@ pub fn relax_from(
     springs: Vec<Spring>,
     strain: f64,
 ) -> Result<RelaxOutcome> {
+    relax_watched(sys, spec, springs, strain, &mut |_| true)
+}
+
+/// [`relax_from`] with a watcher called before every step: returning false stops the
+/// relaxation there, unconverged and `stopped` (a caller's interrupt, or a verdict it
+/// can reach before rest). A watcher that always says true changes nothing.
+pub fn relax_watched(
+    sys: &mut System,
+    spec: &RelaxSpec,
+    springs: Vec<Spring>,
+    strain: f64,
+    watch: &mut dyn FnMut(&Progress) -> bool,
+) -> Result<RelaxOutcome> {
     positive("stiffness", spec.stiffness)?;
     if !(0.0..=MAX_FRICTION).contains(&spec.friction) {
         return Err(SespError::invalid(
@@ -573,6 +621,7 @@ pub fn relax_from(
     let mut steps = 0u64;
     let mut stall = Stall::new(spec);
     let mut stalled = false;
+    let mut stopped = false;
     let mut relaxer = spec.relaxer;
     if matches!(relaxer, Relaxer::Lbfgs | Relaxer::LbfgsMass) {
         if spec.friction > 0.0 {
@@ -594,6 +643,10 @@ pub fn relax_from(
         const RESTARTS: u32 = 3;
         let mut restarts = 0;
         while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+            if !watch(&progress(steps, &f, &net, &r)) {
+                stopped = true;
+                break;
+            }
             match stall.update(steps, &f, &r) {
                 Verdict::Stalled => {
                     stalled = true;
@@ -716,7 +769,11 @@ pub fn relax_from(
             // dt in units where a unit force moves a body by dt; start where the
             // largest force moves a point by max_move, then adapt.
             let mut dt = f64::INFINITY;
-            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+            while !stopped && steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+                if !watch(&progress(steps, &f, &net, &r)) {
+                    stopped = true;
+                    break;
+                }
                 if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
@@ -744,6 +801,7 @@ pub fn relax_from(
                             steps,
                             converged: true,
                             stalled: false,
+                            stopped: false,
                             forces: f,
                             contacts: nc,
                             per_body: per_body(&net, sys.poses.len()),
@@ -784,7 +842,11 @@ pub fn relax_from(
             let mut dt = 0.1 * dt_max;
             let mut alpha = alpha0;
             let mut positive = 0u32;
-            while steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+            while !stopped && steps < spec.max_steps && !at_rest(&f, &r, spec, nc, area) {
+                if !watch(&progress(steps, &f, &net, &r)) {
+                    stopped = true;
+                    break;
+                }
                 if stall.update(steps, &f, &r) == Verdict::Stalled {
                     stalled = true;
                     break;
@@ -849,12 +911,13 @@ pub fn relax_from(
         }
         Relaxer::Lbfgs | Relaxer::LbfgsMass => {}
     }
-    // a stalled relaxation stopped short of rest: it is not converged
-    let converged = !stalled && at_rest(&f, &r, spec, nc, area);
+    // a stalled or stopped relaxation ended short of rest: it is not converged
+    let converged = !stalled && !stopped && at_rest(&f, &r, spec, nc, area);
     Ok(RelaxOutcome {
         steps,
         converged,
         stalled,
+        stopped,
         forces: f,
         contacts: nc,
         per_body: per_body(&net, sys.poses.len()),

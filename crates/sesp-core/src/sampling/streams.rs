@@ -23,6 +23,13 @@ pub trait Monitor {
     /// running estimate `value` (pairwise: A_ex; dispersion: packing fraction); return
     /// false to stop.
     fn update(&mut self, done: u64, total: u64, value: f64) -> bool;
+
+    /// Asked now and then *inside* a long unit of work (a packing's relaxation), where
+    /// nothing new is done yet: return false to stop, and the unit is dropped (a
+    /// Ctrl-C need not wait for it). By default work goes on.
+    fn keep_going(&mut self) -> bool {
+        true
+    }
 }
 
 impl<F: FnMut(u64, u64, f64) -> bool> Monitor for F {
