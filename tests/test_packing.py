@@ -385,3 +385,10 @@ def test_very_many_increments_warn_with_the_estimate():
 
 def _stop(done, total):
     raise KeyboardInterrupt
+
+
+def test_the_steps_after_the_last_row_are_counted():
+    # the trial past RCP that ends a run is in no row; its steps were counted nowhere
+    run = sesp.pack(DISKS, [8, 8], seed=1, progress=False)
+    assert not math.isnan(run.rcp) and not run.interrupted
+    assert run.steps_after_last_row > 0

@@ -204,6 +204,10 @@ class PackingRun:
         #: the run ended because the box got smaller than twice the widest pair (too few
         #: particles for the density reached); rcp is then NaN unless reached before
         self.box_limited = bool(raw["box_limited"])
+        #: relaxation steps after the last row: trials reverted since, and the trial past
+        #: RCP that ended the run. With the table's ``steps`` and ``rejected_steps``,
+        #: every relaxation step of the run
+        self.steps_after_last_row = int(raw["steps_after_last_row"])
 
     @classmethod
     def _restore(cls, table, frames, contacts, scalars) -> PackingRun:
@@ -217,6 +221,8 @@ class PackingRun:
         run.rlp, run.onset, run.rcp = (float(scalars[k]) for k in ("rlp", "onset", "rcp"))
         run.interrupted = bool(scalars["interrupted"])
         run.box_limited = bool(scalars["box_limited"])
+        # None: stored by a version that did not record it
+        run.steps_after_last_row = scalars.get("steps_after_last_row")
         run.resumed_at = scalars["resumed_at"]
         return run
 

@@ -776,6 +776,7 @@ def _run_to_members(run, key: str, members: dict) -> dict:
             "rlp_method": run.rlp_method,
             "interrupted": run.interrupted,
             "box_limited": run.box_limited,
+            "steps_after_last_row": run.steps_after_last_row,
             "resumed_at": run.resumed_at,
         }
     raise ParameterError(f"a scene run of type {type(run).__name__} cannot be stored")

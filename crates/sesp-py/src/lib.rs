@@ -1001,7 +1001,7 @@ fn frame_dict<'py>(
 }
 
 /// Quasi-static compression (see `sesp.pack`): dict of rows (column arrays), the
-/// onset / rlp / rcp / last frames, `interrupted`, and `failure` (the Python exception that
+/// onset / rlp / rcp / last frames, `interrupted`, `steps_after_last_row`, and `failure` (the Python exception that
 /// stopped the run, or None; what was finished is kept). `resume_from`: checkpoint bytes
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
@@ -1167,6 +1167,7 @@ fn pack<'py>(
     d.set_item("frames", kept)?;
     d.set_item("interrupted", r.interrupted)?;
     d.set_item("box_limited", r.box_limited)?;
+    d.set_item("steps_after_last_row", r.rejected_steps)?;
     d.set_item("failure", failure.map(|e| e.into_value(py)))?;
     Ok(d)
 }

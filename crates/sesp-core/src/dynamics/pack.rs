@@ -213,7 +213,9 @@ pub struct Packing {
     pub bracket_step: f64,
     /// That trial's state, when its increment was at most 2 × `precision`.
     pub top: Option<Crossing>,
-    /// Steps of the rejected trials not yet counted in a row.
+    /// Steps of the rejected trials not yet counted in a row; at the end of a run,
+    /// those after its last row (the trial past RCP included): with the rows' `steps`
+    /// and `rejected_steps`, every relaxation step of the run.
     pub rejected_steps: u64,
 }
 
@@ -763,8 +765,10 @@ pub fn resume(
             }
         }
         if too_deep {
-            // the densest state at rest before the overlaps turn aphysical
+            // the densest state at rest before the overlaps turn aphysical; the trial
+            // past it is in no row, its steps join those after the last row
             p.rcp = p.rest.clone();
+            p.rejected_steps += r.steps;
             break;
         }
         p.last = trial;
