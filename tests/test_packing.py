@@ -266,6 +266,30 @@ def test_rings_touch_like_disks_of_their_outer_radius():
     assert checked >= len(poses)  # a jammed network: at least one contact per body
 
 
+@pytest.mark.slow
+def test_circular_rings_jam_like_monodisperse_disks():
+    """Closed circular rings (n = 2, ψ = 0) pack like disks of their outer radius: their
+    normals all pass through the centres, so frictionless contacts hold only their two
+    translations (:attr:`Shape.round`). Counted as bodies needing 4 contacts, every
+    jammed ring was a rattler and the run reached RCP with no onset. Now the onset has a
+    backbone with the disks' isostatic z >= 4 (below 5: the bisection's 1e-3 in φ is
+    0.7 % of φ_J ≈ 0.15, so the onset state is pressed a little past it), a spanning
+    rigid cluster ((2, 3) game) comes with it, and the outer disks' fraction there is a
+    monodisperse disk packing's random jamming, 0.82-0.85 (partly ordered up to the
+    crystal's 0.907; bounds here 0.78-0.90 for 64 bodies)."""
+    t = 0.1
+    ring = sesp.Shape.sesp(2, 0.0, t)
+    assert ring.round and sesp.Shape.disk(0.5).round
+    assert not sesp.Shape.sesp(2, 0.1, t).round and not sesp.Shape.sesp(4, 0.0, t).round
+    run = sesp.pack(ring, 64, seed=1, phi_start=0.05, progress=False)
+    jammed = _assert_at_rest_with_a_backbone(run)
+    outer = math.pi * (1 + t / 2) ** 2 / ring.area
+    assert 0.78 < run.onset * outer < 0.90, run.onset * outer
+    onset = jammed.row(0, named=True)
+    assert 3.9 <= onset["z_nonrattler"] < 5.0, onset
+    assert run.rlp == pytest.approx(run.onset, abs=2e-3), (run.rlp, run.onset)
+
+
 @pytest.mark.parametrize("stiffness", [1e-3, 1e3])
 def test_stiffness_spanning_six_decades_gives_the_same_jamming(stiffness):
     """Hertz k only sets the force scale: with the onset criterion on P/k and the time

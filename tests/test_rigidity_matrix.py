@@ -13,7 +13,9 @@ import pytest
 import sesp
 from sesp.rigidity import MatrixResult, analyse
 
-RING = sesp.Shape.sesp(2, 0.0, thickness=0.2)
+# a three-quarter circle: normals through its centre, but not round (a closed ring is
+# a disk to both methods)
+ARC = sesp.Shape.sesp(2, math.pi / 2, thickness=0.2)
 
 
 def table(rows):
@@ -29,7 +31,7 @@ def test_normals_through_one_point_leave_a_rotation_the_count_misses():
     radially), body 1 can still turn about that centre: the matrix finds rank 2 (only
     the relative translation is blocked), 4 zero modes, no cluster. With the normals
     turned off the radial direction the matrix agrees with the count (rank 3)."""
-    conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], RING, 20.0)
+    conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], ARC, 20.0)
     c0 = np.array([5.0, 5.0])
     b = (0.0, 2.3)
     angles = np.deg2rad([60, 80, 100, 120])
@@ -81,7 +83,7 @@ def test_jammed_disks_agree_with_the_pebble_game(tmp_path):
 
 
 def test_matrix_method_checks_its_input():
-    conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], RING, 20.0)
+    conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], ARC, 20.0)
     contacts = table([(0, 1, 5.0, 6.15, 0.0, 1.0, 0.0, 2.3)] * 4)
     with pytest.raises(sesp.errors.ParameterError, match="method"):
         analyse(conf, contacts, method="svd")
@@ -90,6 +92,6 @@ def test_matrix_method_checks_its_input():
     bad = contacts.with_columns(pl.lit(0.0).alias("nx"), pl.lit(0.0).alias("ny"))
     with pytest.raises(sesp.errors.ParameterError, match="bars"):
         analyse(conf, bad, method="matrix")
-    many = sesp.Configuration(np.zeros((3001, 3)), RING, 400.0)
+    many = sesp.Configuration(np.zeros((3001, 3)), ARC, 400.0)
     with pytest.raises(sesp.errors.ParameterError, match="n_bodies.*pebble"):
         analyse(many, contacts, method="matrix")

@@ -39,6 +39,8 @@ class NativeShape:
     @property
     def closed(self) -> bool: ...
     @property
+    def round(self) -> bool: ...
+    @property
     def area(self) -> float: ...
     @property
     def centroid(self) -> tuple[float, float]: ...
@@ -160,7 +162,7 @@ def pack(
     matrix_tol: float | None = None,
     friction: float = 0.0,
     until: str = "rcp",
-    early_verdict: bool = True,
+    early_verdict: bool = False,
 ) -> dict[str, Any]: ...
 def network_rigidity(
     disk: list[bool],

@@ -398,7 +398,7 @@ def pack(
     checkpoint: str | Path | None = None,
     friction: float = 0.0,
     until: str = "rcp",
-    early_verdict: bool = True,
+    early_verdict: bool = False,
 ) -> PackingRun:
     """Compress a random dispersion of ``counts`` particles of ``shapes`` to jamming
     and beyond; see the module docs.
@@ -477,9 +477,10 @@ def pack(
         early_verdict: judge a bisection trial that is reverted anyway (found jammed or
             too deep by an increment above 2 × ``precision``) before it is at rest, by
             wide margins (a residual within 100 tolerances, pressure 100 × the onset's,
-            overlap 1.5 × ``rcp_overlap``). Such a trial is no row; the rows are those of
-            a run without it in every test, and fewer steps are rejected
-            (docs/decisions.md). False relaxes every trial to rest.
+            overlap 1.5 × ``rcp_overlap``). Such a trial is no row, and fewer steps are
+            rejected. Off by default: where a trial so judged would have relaxed
+            across its verdict (64 n = 1 half-shapes), the bisection takes another path
+            and the rows change (docs/decisions.md). False relaxes every trial to rest.
 
     Ctrl-C stops within a few relaxation steps and raises :class:`sesp.Interrupted`
     whose ``partial`` is the PackingRun up to the last accepted increment (the one being

@@ -172,10 +172,11 @@ def analyse(
 ) -> RigidityAnalysis:
     """Rigid clusters of a packing (frictionless by default): each contact is a bar, or
     two for an extended contact (column ``bars``: faces pressed together resist relative
-    rotation too); bodies held by fewer than 3 (disks) or 4 bars are rattlers, removed
-    iteratively (removing one may make its neighbours rattlers). All-disk packings play
-    the (2, 3) game on the centres with one bar per touching pair (a disk's rotation is
-    decoupled); others the (3, 3) body-bar game.
+    rotation too); bodies held by fewer than 3 (disks and circular rings,
+    :attr:`Shape.round`) or 4 bars are rattlers, removed iteratively (removing one may
+    make its neighbours rattlers). Packings of round bodies only play the (2, 3) game on
+    the centres with one bar per touching pair (their rotation is decoupled); others the
+    (3, 3) body-bar game.
 
     ``conf`` is a :class:`~sesp.Configuration`, ``contacts`` its contact table
     (``PackingRun.contacts[label]``: columns i, j, bx, by, optionally bars, and for the
@@ -208,8 +209,9 @@ def analyse(
     pairs = contacts.select("i", "j").to_numpy().astype(np.int64).reshape(-1, 2)
     branch = contacts.select("bx", "by").to_numpy().astype(np.float64).reshape(-1, 2)
     bars = [int(b) for b in contacts["bars"].to_list()] if "bars" in contacts.columns else None
-    is_disk = [len(s.vertices) == 1 for s in conf.shapes]
-    disk = [is_disk[int(k)] for k in conf.species]
+    # a circular ring counts as a disk: its normals all pass through its centre
+    is_round = [s.round for s in conf.shapes]
+    disk = [is_round[int(k)] for k in conf.species]
     k, l = (2, 3) if all(disk) and not friction else (3, 3)  # noqa: E741
     if method == "pebble":
         raw = _sesp.network_rigidity(

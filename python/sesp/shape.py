@@ -155,6 +155,13 @@ class Shape:
         return self._native.closed
 
     @property
+    def round(self) -> bool:
+        """Whether every normal passes through the origin: a disk or a circular ring
+        (n = m = 2, A = 1, ψ = 0). Without friction its rotation is decoupled from its
+        contacts, so the rattler rule and rigidity count it as a disk."""
+        return self._native.round
+
+    @property
     def area(self) -> float:
         """Exact area of the thick shape (union area)."""
         return self._native.area

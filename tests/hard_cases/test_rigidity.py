@@ -64,7 +64,8 @@ def test_perfectly_nested_semicircles_are_not_rigid():
 
 
 def test_matrix_rank_of_nearly_concurrent_normals_follows_tol():
-    """Eight contacts on a ring's arc whose normals miss its centre by `skew` radians:
+    """Eight contacts on an open ring's arc (ψ = 0.2: a closed ring would be round, a
+    disk to the matrix) whose normals miss its centre by `skew` radians:
     the relative rotation is held by a singular value ~ skew (over the largest), so the
     rank is 3 where skew is well above `tol` and 2 (the rotation a zero mode) well
     below it; the reported gap brackets the cut either way, and nothing is NaN."""
@@ -72,7 +73,7 @@ def test_matrix_rank_of_nearly_concurrent_normals_follows_tol():
 
     from sesp.rigidity import analyse
 
-    ring = sesp.Shape.sesp(2, 0.0, thickness=0.2)
+    ring = sesp.Shape.sesp(2, 0.2, thickness=0.2)
     conf = sesp.Configuration([[5.0, 5.0, 0.0], [5.0, 7.3, 0.0]], ring, 20.0)
     for skew, rank in ((1e-3, 3), (1e-5, 3), (1e-11, 2), (0.0, 2)):
         rows = []

@@ -1,9 +1,10 @@
 //! A bisection trial that will be reverted is judged before rest
 //! ([`PackSpec::early_verdict`]) and a Ctrl-C is heard inside a relaxation
-//! ([`Monitor::keep_going`]). Neither may change a result: with early verdicts the rows,
-//! the transitions and their frames are those of the run that relaxes every trial to
-//! rest (only `rejected_steps` shrink), and a run stopped inside a relaxation keeps its
-//! last accepted increment and resumes to the uninterrupted run.
+//! ([`Monitor::keep_going`]). On these systems early verdicts change no result: the
+//! rows, the transitions and their frames are those of the run that relaxes every trial
+//! to rest (only `rejected_steps` shrink). That is not so everywhere (64 n = 1
+//! half-shapes take another path), so they are off by default. A run stopped inside a
+//! relaxation keeps its last accepted increment and resumes to the uninterrupted run.
 
 mod common;
 

@@ -223,6 +223,12 @@ impl PyShape {
     fn closed(&self) -> bool {
         self.inner.is_closed()
     }
+    /// Whether every normal passes through the origin (a disk or a circular ring):
+    /// frictionless contacts then hold only its two translations.
+    #[getter]
+    fn round(&self) -> bool {
+        self.inner.is_round()
+    }
     /// Exact union area of the thick shape.
     #[getter]
     fn area(&self) -> f64 {
@@ -1006,7 +1012,7 @@ fn frame_dict<'py>(
 /// to continue from instead of starting at `poses`; `checkpoint(bytes, rows, phi)` is called
 /// after every accepted increment and at the end (an exception it raises stops the run).
 #[pyfunction]
-#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0, until="rcp", early_verdict=true))]
+#[pyo3(signature = (shapes, species, poses, r#box, stiffness, tolerance, max_steps, max_move, rest_depth, relaxer, phi_step, precision, onset_pressure, rcp_overlap, phi_max, search_tolerance, dt_factor, stall_window, rigidity=true, frame_every=0.0, progress=None, resume_from=None, checkpoint=None, matrix_tol=None, friction=0.0, until="rcp", early_verdict=false))]
 #[allow(clippy::too_many_arguments)]
 fn pack<'py>(
     py: Python<'py>,

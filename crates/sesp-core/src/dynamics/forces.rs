@@ -27,6 +27,16 @@ pub(crate) fn disk_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
         .collect()
 }
 
+/// Per body, whether it is round ([`Shape::is_round`]: a disk or a circular ring), so
+/// that frictionless contacts hold only its two translations: what the rattler rule and
+/// rigidity count it as.
+pub(crate) fn round_flags(shapes: &[Shape], species: &[u32]) -> Vec<bool> {
+    species
+        .iter()
+        .map(|&s| shapes[s as usize].is_round())
+        .collect()
+}
+
 /// Bodies per unit of parallel contact search (fixed: thread-count independent).
 const CHUNK: usize = 64;
 

@@ -36,7 +36,7 @@
 //! relaxed instead of waiting for it; the run then stands at its last accepted
 //! increment, as its last checkpoint does.
 
-use super::forces::{disk_flags, PairContact, System};
+use super::forces::{round_flags, PairContact, System};
 use super::friction::Spring;
 use super::relax::{relax_from, relax_watched, Progress, RelaxSpec};
 use crate::error::{Result, SespError};
@@ -105,7 +105,9 @@ pub struct PackSpec {
     /// jammed by [`EARLY_MARGIN`] × `onset_pressure` or deeper than
     /// [`EARLY_OVERLAP`] × `rcp_overlap`. Such a state is no result (no row, no frame);
     /// only its verdict halves the increment, so the rows are those of a run without
-    /// it wherever the margins hold, and the saving is in `rejected_steps`.
+    /// it wherever the margins hold, and the saving is in `rejected_steps`. They do
+    /// not always hold: a 64-body n = 1 run takes another path with it (the binding's
+    /// default is off).
     pub early_verdict: bool,
 }
 
@@ -300,7 +302,7 @@ pub fn rattlers(
     network: &[PairContact],
     friction: bool,
 ) -> Vec<bool> {
-    let need = crate::rigidity::needed_contacts(&disk_flags(shapes, species), friction);
+    let need = crate::rigidity::needed_contacts(&round_flags(shapes, species), friction);
     rattlers_needing(&need, network, friction)
 }
 
@@ -331,7 +333,7 @@ fn row(
     let slip: Vec<bool> = out.springs.iter().map(|s| s.sliding).collect();
     let sliding = frictional.then_some(slip.as_slice());
     let analysis = if spec.rigidity {
-        let disk = disk_flags(sys.shapes, sys.species);
+        let disk = round_flags(sys.shapes, sys.species);
         let bars = contact_bars(&out.network);
         Some(match spec.matrix_tol {
             None => {
@@ -629,7 +631,7 @@ pub fn resume(
         i64::MAX
     };
     let frictional = spec.relax.friction > 0.0;
-    let need = crate::rigidity::needed_contacts(&disk_flags(sys.shapes, sys.species), frictional);
+    let need = crate::rigidity::needed_contacts(&round_flags(sys.shapes, sys.species), frictional);
     while !finished(&p, spec) {
         let phi = p.last.phi;
         let target = (phi + p.step).min(spec.phi_max);

@@ -287,6 +287,18 @@ impl Shape {
     pub fn is_closed(&self) -> bool {
         self.closed
     }
+    /// Whether every normal of the body passes through its origin, so that normal
+    /// forces cannot turn it: a disk, or a closed circular ring (n = m = 2, A = 1,
+    /// ψ = 0). Without friction its rotation is decoupled from its contacts, and the
+    /// rattler rule and rigidity count it as a disk (two degrees of freedom to hold).
+    pub fn is_round(&self) -> bool {
+        match self.kind {
+            ShapeKind::Sesp { n, m, aspect, .. } => {
+                self.closed && n == 2.0 && m == 2.0 && aspect == 1.0
+            }
+            _ => self.vertices.len() == 1,
+        }
+    }
     /// Full thickness (twice the half-width).
     pub fn thickness(&self) -> f64 {
         2.0 * self.radius
@@ -363,6 +375,18 @@ impl Shape {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn only_disks_and_circular_rings_are_round() {
+        let sesp = |n, psi, aspect| Shape::sesp(n, psi, 0.1, None, aspect, None).unwrap();
+        assert!(Shape::disk(0.5).unwrap().is_round());
+        assert!(sesp(2.0, 0.0, 1.0).is_round());
+        // an opening, another exponent or an ellipse puts normals off the centre
+        assert!(!sesp(2.0, 1e-3, 1.0).is_round());
+        assert!(!sesp(2.5, 0.0, 1.0).is_round());
+        assert!(!sesp(2.0, 0.0, 1.5).is_round());
+        assert!(!Shape::rod(1.0, 0.1).unwrap().is_round());
+    }
 
     #[test]
     fn ring_area_is_two_pi_t() {

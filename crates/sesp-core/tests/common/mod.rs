@@ -33,7 +33,7 @@ pub fn spec() -> PackSpec {
         matrix_tol: None,
         frame_every: 0.1,
         until: Until::Rcp,
-        early_verdict: true,
+        early_verdict: false,
     }
 }
 
