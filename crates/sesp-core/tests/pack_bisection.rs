@@ -124,3 +124,30 @@ fn an_onset_within_a_step_of_rcp_is_still_found() {
         "finest step {finest}"
     );
 }
+
+/// Past the onset the increment restarts from the bisection's last and doubles after
+/// every accepted state: RCP is a few `precision` above the onset, and a jammed state
+/// compressed by `phi_step` at once would relax only to be found too deep.
+#[test]
+fn past_the_onset_the_increment_gallops_up_from_the_last_bisection_step() {
+    let (full, _) = run(SEED);
+    let spec = spec();
+    let onset = full.onset.as_ref().expect("the onset is found").phi;
+    let past: Vec<f64> = full
+        .rows
+        .iter()
+        .map(|r| r.phi)
+        .filter(|&phi| phi >= onset)
+        .collect();
+    let steps: Vec<f64> = past.windows(2).map(|w| w[1] - w[0]).collect();
+    assert!(steps.len() >= 2, "steps past the onset: {steps:?}");
+    assert!(
+        steps[0] <= spec.precision + 1e-12,
+        "first step past the onset {}",
+        steps[0]
+    );
+    assert!(
+        (steps[1] - 2.0 * steps[0]).abs() < 1e-12,
+        "steps past the onset {steps:?}"
+    );
+}

@@ -25,7 +25,9 @@
 //! - RCP: the last relaxed state whose largest overlap stays below `rcp_overlap` × the
 //!   thinnest particle thickness; beyond it contacts are aphysical. Where the first
 //!   jammed trial is already that deep (stiff faces), the onset is bisected
-//!   [`ONSET_REFINEMENT`] times finer than `precision` before RCP is settled.
+//!   [`ONSET_REFINEMENT`] times finer than `precision` before RCP is settled. Past
+//!   the onset the increment starts small and doubles ([`GALLOP`]), since RCP is
+//!   usually a few `precision` above it.
 //!
 //! A trial found crossing by an increment above 2 × `precision` is reverted whatever its
 //! rest looks like; only its verdict counts. With [`PackSpec::early_verdict`] it is
@@ -49,6 +51,14 @@ use std::time::Instant;
 /// is already past `rcp_overlap` (six more halvings): 32 n = 8 rings (t = 0.1) jam at
 /// φ ≈ 0.152, where one step of 1e-3 presses their faces 5 % of the thickness deep.
 pub const ONSET_REFINEMENT: f64 = 64.0;
+
+/// Past the onset the increment restarts from the bisection's last (at least this ×
+/// `precision`) and doubles after every accepted state, up to `phi_step`: RCP lies
+/// within a few `precision` of the onset for most shapes (500 semicircles: 0.0025;
+/// n = 4 half-shapes: 0.0006; rings: within one step), and a jammed state compressed
+/// by `phi_step` at once (13 % of φ for rings at 0.15) relaxes for thousands of steps
+/// only to be found too deep, then again at half that, and so on.
+pub const GALLOP: f64 = 0.5;
 
 /// The transition after which a compression run stops: the later ones (and the
 /// compression past the first) cost time a study of the earlier one does not need.
@@ -765,6 +775,9 @@ pub fn resume(
                 // instead (a bisection), so every trial tells something new.
                 p.step *= 0.5;
             }
+        } else if !crossing && p.onset.is_some() {
+            // past the onset the increment gallops back up (see `GALLOP`)
+            p.step = (2.0 * p.step).min(spec.phi_step);
         }
         if too_deep {
             // the densest state at rest before the overlaps turn aphysical; the trial
@@ -779,13 +792,18 @@ pub fn resume(
         }
         if jamming {
             p.onset = Some(p.last.clone());
-            p.step = spec.phi_step;
             p.bracket = f64::INFINITY;
         }
         if spanning {
             p.rlp = Some(p.last.clone());
-            p.step = spec.phi_step;
             p.bracket = f64::INFINITY;
+        }
+        if jamming || spanning {
+            p.step = if p.onset.is_some() {
+                p.step.max(spec.precision * GALLOP)
+            } else {
+                spec.phi_step
+            };
         }
         if kept != i64::MAX && multiple(target) > kept {
             kept = multiple(target);
