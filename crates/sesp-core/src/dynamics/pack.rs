@@ -792,13 +792,12 @@ pub fn resume(
         }
         if jamming {
             p.onset = Some(p.last.clone());
-            p.bracket = f64::INFINITY;
         }
         if spanning {
             p.rlp = Some(p.last.clone());
-            p.bracket = f64::INFINITY;
         }
         if jamming || spanning {
+            p.bracket = f64::INFINITY;
             p.step = if p.onset.is_some() {
                 p.step.max(spec.precision * GALLOP)
             } else {
