@@ -311,6 +311,38 @@ fn an_overlap_near_both_sides_of_a_sharp_corner_is_found_from_each() {
 }
 
 #[test]
+fn a_foot_that_jumps_across_a_bent_piece_splits_the_integral() {
+    // Two n = 50 halves (t = 0.2) of a 64-body packing at φ = 0.43. Along a's line near
+    // its end, b's nearest point jumps from one side of b's corner to the other within
+    // one Gauss interval: both sides are one smooth piece, so the feature did not
+    // change, the interval was not split, and the force's integrand (depth × the unit
+    // vector to the foot) jumped between nodes. The energy was right, its gradient was
+    // not (F_y 8 % and τ_b 2 % off −∇U), and L-BFGS's line search failed on the
+    // mismatch. A jump of the foot between basins of one piece now splits the interval
+    // as a change of feature does.
+    let coarse = Shape::sesp(50.0, PI, 0.2, None, 1.0, Some(1e-5))
+        .unwrap()
+        .with_tolerance(1e-3)
+        .unwrap();
+    let fine = Shape::sesp(50.0, PI, 0.2, None, 1.0, Some(1e-5)).unwrap();
+    let pa = Pose::new(
+        5.163_384_789_205_669,
+        3.913_771_889_661_918,
+        0.322_195_828_694_143_87,
+    );
+    let pb = Pose::new(
+        3.733_527_032_837_778_8,
+        5.137_222_815_835_384_5,
+        3.680_954_933_638_607_6,
+    );
+    let (e, _, _) = totals(&coarse, &pa, &coarse, &pb);
+    let (ef, _, _) = totals(&fine, &pa, &fine, &pb);
+    assert!((e - ef).abs() < 1e-6 * ef, "coarse {e} against fine {ef}");
+    check("n = 50 foot jump", &coarse, &pa, &coarse, &pb, 1e-5);
+    check("n = 50 foot jump, fine", &fine, &pa, &fine, &pb, 1e-5);
+}
+
+#[test]
 fn a_squircle_side_against_a_corner_is_integrated_without_false_splits() {
     // Two n = 8 halves (t = 0.2) of a 64-body packing that stalled at φ = 0.441. Along
     // a's side the nearest point of b's corner slides over many short segments of b's

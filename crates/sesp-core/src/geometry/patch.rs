@@ -498,10 +498,10 @@ const WINDOW: i64 = 4;
 /// Segments of Y apart beyond which two candidate hits on one piece are both searched:
 /// a sharply bent piece (the corners of n = 50) can hold a nearest point on each side
 /// of its bend, and a projection from one does not reach the other. It decides where to
-/// search only. Integrals are split where the nearest feature changes, never where the
-/// nearest point slides over many short segments of one piece (a side against a
-/// squircle's corner): a split there came and went under a 2.5e-10 move, and the
-/// energy jumped with it.
+/// search only. Integrals are split where the nearest feature changes or the nearest
+/// point jumps from one basin to another ([`Eval::jumped`]), never where it slides over
+/// many short segments of one piece (a side against a squircle's corner): a split there
+/// came and went under a 2.5e-10 move, and the energy jumped with it.
 const BASIN: i64 = 2 * WINDOW;
 
 impl Line<'_> {
@@ -834,6 +834,10 @@ struct Eval {
     /// (1/D at a vertex, |κ / (1 − κ D)| on a piece of curvature κ); a Gauss interval
     /// much longer than 1 / bend does not resolve it.
     bend: f64,
+    /// The nearest point is not where the warm start's projection settled (more than
+    /// [`FOOT_JUMP`] from it): between the warm start's point and this one the foot
+    /// jumped from one basin of the other line to another, possibly of one piece.
+    jumped: bool,
 }
 
 /// A node's contribution: the two lines' points on its line of action, the unit vector
@@ -912,6 +916,9 @@ struct Pass<'l, 'a> {
     /// pieces and of each basin of a bent piece (hits [`BASIN`] segments apart), nearest
     /// first.
     cands: Vec<i64>,
+    /// Some piece of Y holds more than one of `cands` (a bent piece, one candidate per
+    /// basin): only then can the foot jump without its feature changing.
+    bent: bool,
     /// Evaluations at X's vertices, shared by the segments either side.
     cache: Vec<(i64, Eval)>,
     /// The current segment's mean speed |Δc| / Δu: the scale of its termination tests
@@ -931,8 +938,11 @@ impl Pass<'_, '_> {
             }
         };
         // a warm start stands for the candidates of its piece within its basin
+        let mut settled: Option<[f64; 2]> = None;
         let first = warm.map(|w| {
-            consider(self.y.project(jet.p, w.seg, Some(&w)));
+            let f = self.y.project(jet.p, w.seg, Some(&w));
+            settled = Some(f.jet.p);
+            consider(f);
             (self.y.piece_id(self.y.piece(w.seg)), w.seg)
         });
         for &c in &self.cands {
@@ -944,6 +954,8 @@ impl Pass<'_, '_> {
             consider(self.y.project(jet.p, c, None));
         }
         let foot = foot.expect("a warm start or a candidate");
+        let jumped = settled
+            .is_some_and(|q| super::norm(q[0] - foot.jet.p[0], q[1] - foot.jet.p[1]) > FOOT_JUMP);
         let r = sub(jet.p, foot.jet.p);
         let dist = foot.dist;
         let (dg, ddg, bend) = if dist > 0.0 {
@@ -972,6 +984,7 @@ impl Pass<'_, '_> {
             dg,
             ddg,
             bend,
+            jumped,
         }
     }
 
@@ -1131,13 +1144,25 @@ impl Pass<'_, '_> {
                 break;
             }
             let e = self.eval(mid, seg, Self::warm(&a));
-            if e.foot.feature == fa {
+            if e.foot.feature == fa && !e.jumped {
                 a = e;
             } else {
                 b = e;
             }
         }
         (a, b)
+    }
+
+    /// Whether Y's nearest point at b lies in another basin than a's (of one feature):
+    /// projected from a's foot, b's point settles more than [`FOOT_JUMP`] from b's foot.
+    /// Only where a piece of Y is bent (more than one basin among the candidates).
+    fn basin_jump(&self, a: &Eval, b: &Eval) -> bool {
+        if !self.bent || a.foot.feature != b.foot.feature {
+            return false;
+        }
+        let q = self.y.project(b.jet.p, a.foot.seg, Some(&a.foot)).jet.p;
+        let p = b.foot.jet.p;
+        super::norm(q[0] - p[0], q[1] - p[1]) > FOOT_JUMP
     }
 
     /// Whether the force's integrand jumps between a and b, two sides of a change of
@@ -1261,8 +1286,14 @@ impl Pass<'_, '_> {
         }
         if splits > 0 {
             let mut last = l;
-            for e in evals.iter().chain(std::iter::once(&r)) {
-                if e.foot.feature != last.foot.feature {
+            for (k, e) in evals.iter().chain(std::iter::once(&r)).enumerate() {
+                // nodes were projected from the one before (`jumped`); r was not
+                let jumped = if k < NODES {
+                    e.jumped
+                } else {
+                    self.basin_jump(&last, e)
+                };
+                if e.foot.feature != last.foot.feature || jumped {
                     // the integrand is kinked where the feature changes: split there,
                     // the gap between the two sides by the trapezoid rule (the
                     // integrand is continuous across it: an error of O(gap²))
@@ -1348,7 +1379,7 @@ impl Pass<'_, '_> {
         comps: &mut Vec<Component>,
         open: &mut bool,
     ) {
-        if splits == 0 || e0.foot.feature == e1.foot.feature {
+        if splits == 0 || (e0.foot.feature == e1.foot.feature && !self.basin_jump(&e0, &e1)) {
             self.span(e0, e1, seg, comps, open);
             return;
         }
@@ -1471,6 +1502,7 @@ fn integrate_pair(
             weight: if y_disk { 1.0 } else { 0.5 },
             x_is_a,
             cands: Vec::new(),
+            bent: false,
             cache: Vec::new(),
             speed: 1.0,
         };
@@ -1483,16 +1515,19 @@ fn integrate_pair(
             let seg = list[k].0;
             let mut end = k;
             pass.cands.clear();
+            pass.bent = false;
             seen.clear();
             while end < list.len() && list[end].0 == seg {
                 let c = list[end].1;
                 let id = y.piece_id(y.piece(c));
+                let again = seen.iter().any(|&(p, _)| p == id);
                 if !seen
                     .iter()
                     .any(|&(p, s)| p == id && y.seg_gap(s, c) <= BASIN)
                 {
                     seen.push((id, c));
                     pass.cands.push(c);
+                    pass.bent |= again;
                 }
                 end += 1;
             }
