@@ -25,7 +25,8 @@
 //! soft point contacts meet (n = 50 near jamming) its directions no longer creep along
 //! the soft ones. Where one stall window shows no progress, L-BFGS forgets its
 //! curvature history (at most three times); a relaxation is stalled only when the last
-//! four windows show too little.
+//! four windows show too little. The history is long ([`LBFGS_MEMORY`] pairs): a
+//! short one creeps along the stiff face modes of a state near its onset.
 //!
 //! All relaxers cap each step so no point of any body moves more than `max_move`
 //! (a fraction of the thinnest thickness): deep initial overlaps cannot throw bodies
@@ -224,7 +225,10 @@ fn body_scales(sys: &System) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn at_rest(f: &Forces, r: &[f64], spec: &RelaxSpec, contacts: usize, area: f64) -> bool {
-    if contacts == 0 || f.max_depth <= spec.rest_depth {
+    // an overlap within a few rounding units of the coordinates is no overlap: no
+    // move can resolve it (a pile of disks ended with one contact 4e-16 deep, forever)
+    let resolution = 4.0 * f64::EPSILON * area.sqrt();
+    if contacts == 0 || f.max_depth <= spec.rest_depth.max(resolution) {
         return true;
     }
     // |virial|, not the virial: nested contacts count negative and would pass for rest
@@ -364,6 +368,29 @@ fn progress<'a>(
         network,
         radii,
     }
+}
+
+/// L-BFGS keeps this many curvature pairs (at most; see [`lbfgs_memory`]). A packing
+/// near its onset is ill-conditioned: face contacts stiff along their normals, soft
+/// along the sliding that unjams it. With the textbook 3–20 pairs (Nocedal & Wright,
+/// *Numerical Optimization*, §7.2) its directions creep along the stiff modes: 500
+/// n = 1 half-shapes (t = 0.1) compressed from φ = 0.40 to 0.41 took 132 937 steps to
+/// rest with 8 pairs, about 32 000 with 32 and 6 999 with 128 (docs/benchmarks.md).
+pub const LBFGS_MEMORY: usize = 128;
+
+/// The fewest pairs L-BFGS keeps, however many bodies.
+pub const LBFGS_MIN_MEMORY: usize = 8;
+
+/// The history's size cap: 2 × 3 numbers per body per pair, so 128 pairs up to
+/// about 10 000 bodies and fewer (at least 8) beyond.
+pub const LBFGS_HISTORY_BYTES: usize = 64 << 20;
+
+/// Curvature pairs L-BFGS keeps for `bodies` bodies: [`LBFGS_MEMORY`] within
+/// [`LBFGS_HISTORY_BYTES`], never fewer than [`LBFGS_MIN_MEMORY`]. It depends on the count only, so a
+/// seed gives the same run on every machine.
+pub fn lbfgs_memory(bodies: usize) -> usize {
+    let per_pair = 48 * bodies.max(1);
+    (LBFGS_HISTORY_BYTES / per_pair).clamp(LBFGS_MIN_MEMORY, LBFGS_MEMORY)
 }
 
 /// One L-BFGS memory pair: the step s, the force change y (old − new), 1 / (s · y).
@@ -634,7 +661,7 @@ pub fn relax_watched(
         }
         let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
         let precondition = relaxer == Relaxer::LbfgsMass;
-        const MEMORY: usize = 8;
+        let memory = lbfgs_memory(sys.poses.len());
         // halvings before a step is taken as blocked by a jump of the energy
         const LINE_SEARCH: usize = 12;
         let mut hist: std::collections::VecDeque<Pair> = std::collections::VecDeque::new();
@@ -734,7 +761,7 @@ pub fn relax_watched(
                         .collect();
                     let sy = dot(&sv, &yv);
                     if sy > 0.0 && sy.is_finite() {
-                        if hist.len() == MEMORY {
+                        if hist.len() == memory {
                             hist.pop_front();
                         }
                         hist.push_back((sv, yv, 1.0 / sy));
@@ -928,6 +955,18 @@ pub fn relax_watched(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_lbfgs_history_is_long_and_bounded_in_bytes() {
+        use super::{lbfgs_memory, LBFGS_HISTORY_BYTES, LBFGS_MEMORY};
+        assert_eq!(lbfgs_memory(0), LBFGS_MEMORY);
+        assert_eq!(lbfgs_memory(500), LBFGS_MEMORY);
+        assert_eq!(lbfgs_memory(10_000), LBFGS_MEMORY);
+        let many = 100_000;
+        assert!(lbfgs_memory(many) < LBFGS_MEMORY);
+        assert!(lbfgs_memory(many) * 48 * many <= LBFGS_HISTORY_BYTES);
+        assert_eq!(lbfgs_memory(usize::MAX / 64), 8);
+    }
+
     use super::*;
     use crate::geometry::{PeriodicBox, Shape};
 
