@@ -463,6 +463,11 @@ const JUMP_HALVINGS: u32 = 48;
 /// Feet this far apart across a bracket are on two sides of a jump.
 const FOOT_JUMP: f64 = 1e-6;
 
+/// Whether two feet are more than [`FOOT_JUMP`] apart: on two sides of a jump.
+fn feet_apart(p: [f64; 2], q: [f64; 2]) -> bool {
+    super::norm(p[0] - q[0], p[1] - q[1]) > FOOT_JUMP
+}
+
 /// Depth slopes dg/du this different across a bracket are on two sides of a crossing
 /// of the centre lines (where the slope flips sign; a smooth slope changes by about
 /// its curvature × the gap, 6e-8 × a node spacing, across a continuous change).
@@ -954,8 +959,7 @@ impl Pass<'_, '_> {
             consider(self.y.project(jet.p, c, None));
         }
         let foot = foot.expect("a warm start or a candidate");
-        let jumped = settled
-            .is_some_and(|q| super::norm(q[0] - foot.jet.p[0], q[1] - foot.jet.p[1]) > FOOT_JUMP);
+        let jumped = settled.is_some_and(|q| feet_apart(q, foot.jet.p));
         let r = sub(jet.p, foot.jet.p);
         let dist = foot.dist;
         let (dg, ddg, bend) = if dist > 0.0 {
@@ -1160,17 +1164,15 @@ impl Pass<'_, '_> {
         if !self.bent || a.foot.feature != b.foot.feature {
             return false;
         }
-        let q = self.y.project(b.jet.p, a.foot.seg, Some(&a.foot)).jet.p;
-        let p = b.foot.jet.p;
-        super::norm(q[0] - p[0], q[1] - p[1]) > FOOT_JUMP
+        let settled = self.y.project(b.jet.p, a.foot.seg, Some(&a.foot));
+        feet_apart(settled.jet.p, b.foot.jet.p)
     }
 
     /// Whether the force's integrand jumps between a and b, two sides of a change of
     /// feature: the foot jumps (feet more than [`FOOT_JUMP`] apart), or the centre
     /// lines cross (the depth's slope flips, by more than [`SLOPE_JUMP`]).
     fn jumps(a: &Eval, b: &Eval) -> bool {
-        let (pa, pb) = (a.foot.jet.p, b.foot.jet.p);
-        super::norm(pa[0] - pb[0], pa[1] - pb[1]) > FOOT_JUMP || (a.dg - b.dg).abs() > SLOPE_JUMP
+        feet_apart(a.foot.jet.p, b.foot.jet.p) || (a.dg - b.dg).abs() > SLOPE_JUMP
     }
 
     /// Where [l, r] is split at a knee ([`Pass::integrate_knees`]), and the end to
