@@ -18,19 +18,23 @@ use std::f64::consts::TAU;
 /// The exact centre line of a SeSP, parametrised by the polar angle φ, or by the paper's
 /// parametric angle θ where the curve has corners or cusps (n, m ≤ 1: there
 /// x = A sgn(cos θ)|cos θ|^(2/n) has exponents ≥ 2 and finite derivatives, while r(φ)
-/// has r′ ∝ |φ|^(n−1), infinite at a cusp), with the parameter of every polyline vertex
-/// (increasing; unwrapped past 2π for closed rings). Both angles are the same on the
-/// axes, so the axis points sit at multiples of π/2 either way.
+/// has r′ ∝ |φ|^(n−1), infinite at a cusp), or, on the diamond n = m = 1, by a
+/// parameter that runs linearly along each face (no trigonometry: sin/cos and atan2
+/// were a quarter of an n = 1 packing's step, perf), with the parameter of every
+/// polyline vertex (increasing; unwrapped past 2π for closed rings). All three are the
+/// same on the axes, so the axis points sit at multiples of π/2 in every chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
     curve: Superellipse,
-    /// Whether the parameter is the parametric angle θ (else the polar angle φ).
+    /// Whether the parameter is the parametric angle θ (else the polar angle φ, or the
+    /// diamond's face parameter where `straight`).
     parametric: bool,
     polar: Vec<f64>,
     closed: bool,
     /// The curve is the unit circle (n = m = 2, A = 1): r = 1 exactly, no powers.
     circle: bool,
-    /// The curve is straight between its corners (n = m = 1: |x|/A + |y| = 1).
+    /// The curve is straight between its corners (n = m = 1: |x|/A + |y| = 1), charted
+    /// by [`face_param`].
     straight: bool,
     /// Largest distance of the curve from its polyline (the sampling tolerance).
     pub chord_error: f64,
@@ -50,8 +54,12 @@ pub struct Jet {
 }
 
 /// The polar angle of a point, or its parametric angle θ (cos θ = sgn(x)|x/A|^(n/2),
-/// sin θ = sgn(y)|y|^(m/2)), in (−π, π].
+/// sin θ = sgn(y)|y|^(m/2)), or the diamond's face parameter ([`face_param`]), in
+/// (−π, π].
 fn angle_of(curve: &Superellipse, parametric: bool, v: [f64; 2]) -> f64 {
+    if is_diamond(curve) {
+        return face_param(curve.aspect, v);
+    }
     let (cy, cx) = if parametric {
         (
             v[1].signum() * super::superellipse::pow(v[1].abs(), 0.5 * curve.m),
@@ -63,10 +71,47 @@ fn angle_of(curve: &Superellipse, parametric: bool, v: [f64; 2]) -> f64 {
     cy.atan2(cx)
 }
 
+/// Whether the curve is the diamond |x|/A + |y| = 1 (n = m = 1): straight between its
+/// corners, charted by [`face_param`].
+fn is_diamond(curve: &Superellipse) -> bool {
+    curve.n == 1.0 && curve.m == 1.0
+}
+
+/// The diamond's corner on the axis at quarter turn `q` (any integer; period 4).
+fn diamond_corner(aspect: f64, q: i64) -> [f64; 2] {
+    match q.rem_euclid(4) {
+        0 => [aspect, 0.0],
+        1 => [0.0, 1.0],
+        2 => [-aspect, 0.0],
+        _ => [0.0, -1.0],
+    }
+}
+
+/// The diamond's chart parameter of a point of it, in (−π, π]: the face of quarter q
+/// (corners at t = qπ/2 and (q + 1)π/2) plus the fraction u along it, t = (q + u)π/2.
+fn face_param(aspect: f64, v: [f64; 2]) -> f64 {
+    let (x, y) = (v[0] / aspect, v[1]);
+    let (q, u) = if y >= 0.0 && x > 0.0 {
+        (0.0, y)
+    } else if y > 0.0 {
+        (1.0, -x)
+    } else if x < 0.0 {
+        (2.0, -y)
+    } else {
+        (3.0, x)
+    };
+    let t = (q + u.clamp(0.0, 1.0)) * std::f64::consts::FRAC_PI_2;
+    if t > std::f64::consts::PI {
+        t - TAU
+    } else {
+        t
+    }
+}
+
 impl Chart {
     /// The chart of `vertices` sampled from `curve` (vertices ordered by polar angle).
     pub fn new(curve: Superellipse, vertices: &[[f64; 2]], closed: bool, tol: f64) -> Self {
-        let parametric = curve.n <= 1.0 && curve.m <= 1.0;
+        let parametric = curve.n <= 1.0 && curve.m <= 1.0 && !is_diamond(&curve);
         let mut polar: Vec<f64> = Vec::with_capacity(vertices.len());
         for v in vertices {
             let mut a = angle_of(&curve, parametric, *v);
@@ -81,7 +126,7 @@ impl Chart {
         }
         let mut chart = Chart {
             circle: curve.n == 2.0 && curve.m == 2.0 && curve.aspect == 1.0,
-            straight: curve.n == 1.0 && curve.m == 1.0,
+            straight: is_diamond(&curve),
             curve,
             parametric,
             polar,
@@ -209,6 +254,9 @@ impl Chart {
     /// The curve point at polar angle φ.
     #[inline]
     pub fn point(&self, phi: f64) -> [f64; 2] {
+        if self.straight {
+            return self.face_jet(phi).p;
+        }
         if self.parametric {
             return self.parametric_jet(phi).p;
         }
@@ -225,6 +273,9 @@ impl Chart {
     /// derivative sums were ~15 % of a semicircle packing's step (perf).
     #[inline]
     pub fn jet(&self, phi: f64) -> Jet {
+        if self.straight {
+            return self.face_jet(phi);
+        }
         if self.parametric {
             return self.parametric_jet(phi);
         }
@@ -269,6 +320,23 @@ impl Chart {
     #[inline]
     pub fn is_parametric(&self) -> bool {
         self.parametric
+    }
+
+    /// The diamond's point at parameter t ([`face_param`]) with its t-derivatives: linear
+    /// along the face of quarter ⌊t / (π/2)⌋ (the face after a corner at the corner).
+    fn face_jet(&self, t: f64) -> Jet {
+        let quarter = t / std::f64::consts::FRAC_PI_2;
+        let q = quarter.floor();
+        let u = quarter - q;
+        let a = self.curve.aspect;
+        let (c0, c1) = (diamond_corner(a, q as i64), diamond_corner(a, q as i64 + 1));
+        let d = [c1[0] - c0[0], c1[1] - c0[1]];
+        let speed = 1.0 / std::f64::consts::FRAC_PI_2;
+        Jet {
+            p: [c0[0] + u * d[0], c0[1] + u * d[1]],
+            d1: [d[0] * speed, d[1] * speed],
+            d2: [0.0, 0.0],
+        }
     }
 
     /// The point of the paper's parametric form at θ with its θ-derivatives: with
@@ -642,6 +710,39 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_diamond_is_charted_linearly_along_each_face() {
+        // |x|/A + |y| = 1: corners on the axes at multiples of π/2, points in between
+        // moving at constant speed, and the inverse map returning each point's parameter
+        let curve = Superellipse {
+            n: 1.0,
+            m: 1.0,
+            aspect: 1.5,
+        };
+        let ch = Chart::new(curve, &[[1.5, 0.0]], false, 1e-3);
+        assert!(ch.is_straight() && !ch.is_parametric());
+        for q in -4..8 {
+            let t = q as f64 * std::f64::consts::FRAC_PI_2;
+            let expected = diamond_corner(1.5, q);
+            let p = ch.point(t);
+            assert!((p[0] - expected[0]).abs() < 1e-15 && (p[1] - expected[1]).abs() < 1e-15);
+        }
+        for t in [-3.0, -2.0, -0.7, 0.1, 1.0, 2.5, 3.1] {
+            let j = ch.jet(t);
+            assert!(
+                (j.p[0].abs() / 1.5 + j.p[1].abs() - 1.0).abs() < 1e-15,
+                "on the curve"
+            );
+            assert!((ch.parameter_of(j.p) - t).abs() < 1e-14, "inverse at {t}");
+            let h = 1e-6;
+            let (p, m) = (ch.point(t + h), ch.point(t - h));
+            for d in 0..2 {
+                assert!(((p[d] - m[d]) / (2.0 * h) - j.d1[d]).abs() < 1e-8);
+            }
+            assert_eq!(j.d2, [0.0, 0.0]);
         }
     }
 
