@@ -36,9 +36,10 @@ pub fn cos_sin_q1(phi: f64) -> (f64, f64) {
 }
 
 /// x^e for x ≥ 0, with the exponents the study's shapes use (n ∈ {0.5, 1, 2, 4, 8}
-/// give e ∈ {0, 0.125, 0.25, 0.5, 1, 2, 3, 4, 8}) done by multiplications and square
-/// roots: `powf` was 18 % of a semicircle packing's time and 10 % of an n = 8 one
-/// (perf), and for these this is exact or within a few ulps of it.
+/// give e ∈ {0, 0.125, 0.25, 0.5, 1, 2, 3, 4, 7, 8}) and every other whole e up to 64
+/// (n = 50) done by multiplications and square roots: `powf` was 18 % of a semicircle
+/// packing's time and 15 % of an n = 8 pair's contact law (perf, e = 7 in the
+/// radius's derivative), and for these this is exact or within a few ulps of it.
 #[inline]
 pub(crate) fn pow(x: f64, e: f64) -> f64 {
     if e == 1.0 {
@@ -62,6 +63,11 @@ pub(crate) fn pow(x: f64, e: f64) -> f64 {
         x.sqrt().sqrt().sqrt()
     } else if e == 0.0 {
         1.0
+    } else if e == 7.0 {
+        let x2 = x * x;
+        x2 * x2 * x2 * x
+    } else if e.fract() == 0.0 && (1.0..=64.0).contains(&e) {
+        x.powi(e as i32)
     } else {
         x.powf(e)
     }
@@ -261,12 +267,16 @@ mod tests {
 
     #[test]
     fn fast_exponents_agree_with_powf() {
-        for e in [0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 8.0, 0.3, 8.5] {
+        for e in [
+            0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 7.0, 8.0, 0.3, 8.5, 49.0, 50.0,
+        ] {
+            // a squaring doubles the relative error it is given: powi's is up to ~e ulps
+            let ulps = if e > 8.0 { e } else { 4.0 };
             for k in 1..=2000 {
                 let x = k as f64 * 1e-3;
                 let (fast, slow) = (pow(x, e), x.powf(e));
                 assert!(
-                    (fast - slow).abs() <= 4.0 * f64::EPSILON * slow,
+                    (fast - slow).abs() <= ulps * f64::EPSILON * slow,
                     "{x}^{e}: {fast} vs {slow}"
                 );
             }
