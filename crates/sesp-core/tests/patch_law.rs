@@ -343,6 +343,49 @@ fn a_foot_that_jumps_across_a_bent_piece_splits_the_integral() {
 }
 
 #[test]
+fn a_tip_near_a_corners_axis_sees_both_sides_of_the_corner() {
+    // Two n = 8 halves (t = 0.2) of a 64-body packing that stalled at φ = 0.44 (after a
+    // change in the last bits of the curve's powers). a's tip lies near the axis of b's
+    // corner, where the distance to b has two equal minima three segments apart. One
+    // candidate per eight segments of b kept only the nearer hit's side; the Gauss nodes
+    // along a's tip segment, warm-started there, stayed on it after the other side had
+    // become nearer, and where the nearest hit changed sides (a 2e-8 move of b) the
+    // energy jumped by 0.3 % (the force 10x off −∇U by central differences). Every local
+    // minimum of the polyline distance is now a candidate.
+    let shape = Shape::sesp(8.0, PI, 0.2, None, 1.0, Some(1e-3)).unwrap();
+    let pa = Pose::new(
+        8.735_655_487_757_555,
+        1.449_951_633_000_523_8,
+        2.863_715_602_254_195,
+    );
+    let at = |dx: f64| {
+        Pose::new(
+            9.418_190_621_265_794 + dx,
+            1.026_955_225_911_036_8,
+            6.010_506_401_617_358,
+        )
+    };
+    let (e0, f0, _) = totals(&shape, &pa, &shape, &at(0.0));
+    for dx in [-2e-8, 2e-8] {
+        // the energy changes by the force's work, not by a jump
+        let (e1, _, _) = totals(&shape, &pa, &shape, &at(dx));
+        let work = -f0[0] * dx;
+        assert!(
+            (e1 - e0 - work).abs() < 1e-6 * e0,
+            "E {e0} → {e1} at dx = {dx}, work {work}"
+        );
+    }
+    check(
+        "n = 8 tip near a corner's axis",
+        &shape,
+        &pa,
+        &shape,
+        &at(0.0),
+        1e-5,
+    );
+}
+
+#[test]
 fn a_squircle_side_against_a_corner_is_integrated_without_false_splits() {
     // Two n = 8 halves (t = 0.2) of a 64-body packing that stalled at φ = 0.441. Along
     // a's side the nearest point of b's corner slides over many short segments of b's

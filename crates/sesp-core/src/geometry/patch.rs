@@ -500,14 +500,20 @@ const NUDGE: f64 = 1e-12;
 /// Segments either side of the current one that a projection step may cross.
 const WINDOW: i64 = 4;
 
-/// Segments of Y apart beyond which two candidate hits on one piece are both searched:
-/// a sharply bent piece (the corners of n = 50) can hold a nearest point on each side
-/// of its bend, and a projection from one does not reach the other. It decides where to
-/// search only. Integrals are split where the nearest feature changes or the nearest
-/// point jumps from one basin to another ([`Eval::jumped`]), never where it slides over
-/// many short segments of one piece (a side against a squircle's corner): a split there
-/// came and went under a 2.5e-10 move, and the energy jumped with it.
-const BASIN: i64 = 2 * WINDOW;
+/// Y's candidates for one X segment are the hits that are local minima of the polyline
+/// distance along Y (no adjacent hit of the same piece nearer): one per basin of the
+/// distance to Y. A sharply bent piece (the corners of n = 8 and 50) holds a nearest
+/// point on each side of its bend, as few as three segments apart where the point lies
+/// near the corner's axis, and a projection from one does not reach the other; a
+/// warm start stands only for the candidates within this many segments of where it
+/// settled. Keeping one candidate in every 8 segments dropped the other side of an
+/// n = 8 corner: the foot stayed on the far side, and the energy jumped by 0.3 % where
+/// the nearest hit changed sides (docs/hard_cases.md). It decides where to search only.
+/// Integrals are split where the nearest feature changes or the nearest point jumps
+/// from one basin to another ([`Eval::jumped`]), never where it slides over many short
+/// segments of one piece (a side against a squircle's corner): a split there came and
+/// went under a 2.5e-10 move, and the energy jumped with it.
+const BASIN: i64 = 1;
 
 impl Line<'_> {
     /// The nearest point to P on the piece holding segment `seg`: Newton on the squared
@@ -917,9 +923,8 @@ struct Pass<'l, 'a> {
     m: f64,
     weight: f64,
     x_is_a: bool,
-    /// Y's candidate segments for the current X segment: the nearest hit of each of Y's
-    /// pieces and of each basin of a bent piece (hits [`BASIN`] segments apart), nearest
-    /// first.
+    /// Y's candidate segments for the current X segment: the hits nearer than their
+    /// neighbours on Y (one per basin of the distance, see [`BASIN`]), nearest first.
     cands: Vec<i64>,
     /// Some piece of Y holds more than one of `cands` (a bent piece, one candidate per
     /// basin): only then can the foot jump without its feature changing.
@@ -942,17 +947,18 @@ impl Pass<'_, '_> {
                 foot = Some(f);
             }
         };
-        // a warm start stands for the candidates of its piece within its basin
+        // a warm start stands for the candidates of its piece next to where it settled
         let mut settled: Option<[f64; 2]> = None;
         let first = warm.map(|w| {
             let f = self.y.project(jet.p, w.seg, Some(&w));
             settled = Some(f.jet.p);
+            let at = (self.y.piece_id(self.y.piece(f.seg)), f.seg);
             consider(f);
-            (self.y.piece_id(self.y.piece(w.seg)), w.seg)
+            at
         });
         for &c in &self.cands {
-            if first.is_some_and(|(id, ws)| {
-                self.y.piece_id(self.y.piece(c)) == id && self.y.seg_gap(c, ws) <= BASIN
+            if first.is_some_and(|(id, fs)| {
+                self.y.piece_id(self.y.piece(c)) == id && self.y.seg_gap(c, fs) <= BASIN
             }) {
                 continue;
             }
@@ -1522,14 +1528,14 @@ fn integrate_pair(
             while end < list.len() && list[end].0 == seg {
                 let c = list[end].1;
                 let id = y.piece_id(y.piece(c));
-                let again = seen.iter().any(|&(p, _)| p == id);
-                if !seen
+                // hits come nearest first: a neighbour on Y listed before is nearer
+                let nearer_neighbour = list[k..end]
                     .iter()
-                    .any(|&(p, s)| p == id && y.seg_gap(s, c) <= BASIN)
-                {
+                    .any(|h| y.seg_gap(h.1, c) == 1 && y.piece_id(y.piece(h.1)) == id);
+                if !nearer_neighbour {
+                    pass.bent |= seen.iter().any(|&(p, _)| p == id);
                     seen.push((id, c));
                     pass.cands.push(c);
-                    pass.bent |= again;
                 }
                 end += 1;
             }
