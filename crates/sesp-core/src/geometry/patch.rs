@@ -1517,8 +1517,8 @@ fn integrate_pair(
         let mut open = false;
         let mut last: Option<i64> = None;
         let mut k = 0;
-        // (piece, segment) of the current segment's candidates (one buffer for all)
-        let mut seen: Vec<(u32, i64)> = Vec::new();
+        // the pieces of the current segment's candidates (one buffer for all)
+        let mut seen: Vec<u32> = Vec::new();
         while k < list.len() {
             let seg = list[k].0;
             let mut end = k;
@@ -1533,8 +1533,8 @@ fn integrate_pair(
                     .iter()
                     .any(|h| y.seg_gap(h.1, c) == 1 && y.piece_id(y.piece(h.1)) == id);
                 if !nearer_neighbour {
-                    pass.bent |= seen.iter().any(|&(p, _)| p == id);
-                    seen.push((id, c));
+                    pass.bent |= seen.contains(&id);
+                    seen.push(id);
                     pass.cands.push(c);
                 }
                 end += 1;
