@@ -17,7 +17,7 @@ DISKS = [sesp.Shape.disk(0.5), sesp.Shape.disk(0.7)]  # 1 : 1.4
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass", "lbfgs-network"])
 def test_bidisperse_disks_jam_at_084_with_z_4(relaxer):
     """Frictionless bidisperse disks (1:1.4, 50:50, N = 256) jam at φ_J ≈ 0.84 with an
     isostatic contact network, z → 4 without rattlers (O'Hern et al. 2003), whichever
@@ -99,7 +99,7 @@ def test_lbfgs_relaxes_flat_faces_and_cusps_to_rest():
         assert t.height > 0 and t["converged"].all() and not t["stalled"].any(), n
 
 
-@pytest.mark.parametrize("relaxer", ["lbfgs", "lbfgs-mass"])
+@pytest.mark.parametrize("relaxer", ["lbfgs", "lbfgs-mass", "lbfgs-network"])
 def test_lbfgs_same_run_on_one_and_two_threads(relaxer):
     """L-BFGS's dot products, masses and line search are sums in body order: the same
     bits."""
@@ -116,6 +116,7 @@ def test_lbfgs_same_run_on_one_and_two_threads(relaxer):
         ({"relaxer": "verlet"}, "relaxer"),
         ({"relaxer": "lbfgs", "friction": 0.3}, "relaxer = 'lbfgs' with friction"),
         ({"relaxer": "lbfgs-mass", "friction": 0.3}, "relaxer = 'lbfgs-mass' with friction"),
+        ({"relaxer": "lbfgs-network", "friction": 0.3}, "relaxer = 'lbfgs-network' with friction"),
         ({"counts": [3]}, "counts"),
         ({"phi_step": 0}, "phi_step"),
         ({"tolerance": float("nan")}, "tolerance"),
@@ -215,7 +216,7 @@ def _net_forces(frame, contacts):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass"])
+@pytest.mark.parametrize("relaxer", ["fire", "fire-mass", "lbfgs", "lbfgs-mass", "lbfgs-network"])
 def test_semicircles_jam_hypostatic_and_at_rest(relaxer):
     """Frictionless semicircular arcs (n = 2, ψ = π, t = 0.2): the relaxations reach rest
     by the documented force criterion (checked here from the contact table), and the

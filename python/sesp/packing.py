@@ -421,6 +421,10 @@ def pack(
             fewer steps where stiff face contacts meet soft ones, e.g. n = 50, but not
             yet measured over replicas: it can jam a sample at another φ than
             ``"lbfgs"``, docs/benchmarks.md),
+            ``"lbfgs-network"`` (L-BFGS started, once a relaxation has taken 200 steps,
+            from the inverse of the contact network's stiffness; 500 n = 1 half-shapes
+            from one state: 1.75x fewer steps to the next state at rest. Not yet
+            measured over replicas either),
             ``"fire"`` (inertial, measured 2-3x faster to rest than overdamped),
             ``"fire-mass"`` (FIRE with a mass per body from its own contacts' stiffness,
             whose time step is stable by construction) or ``"overdamped"`` (velocity ∝
@@ -539,7 +543,7 @@ def pack(
             f"(Coulomb μ; above {MAX_FRICTION:g} a spring at the Coulomb limit makes its "
             "contact's normal stiffness negative, docs/decisions.md)"
         )
-    if relaxer in ("lbfgs", "lbfgs-mass") and friction > 0:
+    if relaxer.startswith("lbfgs") and friction > 0:
         raise ParameterError(
             f"relaxer = {relaxer!r} with friction = {friction!r}: L-BFGS minimises an "
             "energy, and frictional forces derive from none; use relaxer 'fire', 'fire-mass' or "

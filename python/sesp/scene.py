@@ -143,8 +143,8 @@ class Scene:
         target_fraction: a dispersion stops at this packing fraction (None: saturation).
         stiffness: Hertz k of a packing's contacts.
         relaxer: ``"auto"`` (default: ``"lbfgs"`` without friction, ``"fire"`` with it),
-            ``"fire"``, ``"fire-mass"``, ``"overdamped"``, ``"lbfgs"`` or ``"lbfgs-mass"``
-            (how a packing's states are relaxed; see :func:`sesp.pack`).
+            ``"fire"``, ``"fire-mass"``, ``"overdamped"``, ``"lbfgs"``, ``"lbfgs-mass"`` or
+            ``"lbfgs-network"`` (how a packing's states are relaxed; see :func:`sesp.pack`).
         friction: Coulomb μ of a packing's contacts (0: frictionless, and no tangential
             state exists; > 0: a capped tangential spring per contact, and rigidity
             counts the contacts that hold as two bars).
@@ -281,7 +281,7 @@ class Scene:
             )
         if not isinstance(self.relaxer, str) or self.relaxer not in RELAXERS:
             out.append(f"relaxer = {self.relaxer!r} must be one of {RELAXERS}")
-        elif self.relaxer in ("lbfgs", "lbfgs-mass") and self.friction:
+        elif self.relaxer.startswith("lbfgs") and self.friction:
             out.append(
                 f"relaxer = {self.relaxer!r} with friction = {self.friction!r}: L-BFGS "
                 "needs forces that derive from an energy (frictionless); use 'fire'"

@@ -35,7 +35,7 @@ fn a_stale_history_is_restarted_and_the_state_reaches_rest() {
     let species = vec![0u32; poses.len()];
     // L-BFGS with masses starts from a better-scaled step and needs no restart here;
     // it must reach the same kind of rest
-    for relaxer in [Relaxer::Lbfgs, Relaxer::LbfgsMass] {
+    for relaxer in [Relaxer::Lbfgs, Relaxer::LbfgsMass, Relaxer::LbfgsNetwork] {
         let mut sys = System {
             shapes: &shapes,
             species: &species,

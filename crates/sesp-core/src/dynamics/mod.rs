@@ -2,12 +2,16 @@
 //!
 //! - [`forces`]: the contact network of a configuration and its elastic forces.
 //! - [`friction`]: Coulomb friction, a tangential spring per contact (only when μ > 0).
-//! - [`relax`]: overdamped relaxation (monotone energy) or FIRE, to a documented rest.
+//! - [`relax`]: overdamped relaxation (monotone energy), FIRE or L-BFGS, to a documented
+//!   rest.
+//! - [`precondition`]: the contact network's stiffness as L-BFGS's initial inverse
+//!   Hessian (`lbfgs-network`).
 //! - [`pack`]: the compression protocol with bisection at the jamming onset and RCP.
 
 pub mod forces;
 pub mod friction;
 pub mod pack;
+pub mod precondition;
 pub mod relax;
 
 pub use forces::{elastic, Forces, PairContact, PairList, System};

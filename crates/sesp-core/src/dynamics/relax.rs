@@ -39,6 +39,7 @@
 
 use super::forces::{disk_flags, elastic, Forces, PairList, System};
 use super::friction::{carry, coulomb, Spring};
+use super::precondition::{NetworkStiffness, AFTER_STEPS};
 use crate::error::{positive, Result, SespError};
 use crate::geometry::{norm, Pose};
 
@@ -67,16 +68,22 @@ pub enum Relaxer {
     /// [`Relaxer::FireMass`] (a Jacobi preconditioner): stiff face contacts and soft
     /// point contacts are then on one scale (docs/benchmarks.md).
     LbfgsMass,
+    /// L-BFGS whose initial inverse Hessian, once a relaxation has taken
+    /// [`super::precondition::AFTER_STEPS`] steps, is the inverse of the contact
+    /// network's stiffness ([`super::precondition`]): jammed trials near the onset
+    /// reach rest in fewer steps (docs/benchmarks.md).
+    LbfgsNetwork,
 }
 
 impl Relaxer {
     /// Every relaxer, by its name in the Python API.
-    pub const NAMES: [(&'static str, Relaxer); 5] = [
+    pub const NAMES: [(&'static str, Relaxer); 6] = [
         ("fire", Relaxer::Fire),
         ("fire-mass", Relaxer::FireMass),
         ("overdamped", Relaxer::Overdamped),
         ("lbfgs", Relaxer::Lbfgs),
         ("lbfgs-mass", Relaxer::LbfgsMass),
+        ("lbfgs-network", Relaxer::LbfgsNetwork),
     ];
 
     /// The relaxer of a run that names none: L-BFGS where the forces derive from an
@@ -650,7 +657,10 @@ pub fn relax_watched(
     let mut stalled = false;
     let mut stopped = false;
     let mut relaxer = spec.relaxer;
-    if matches!(relaxer, Relaxer::Lbfgs | Relaxer::LbfgsMass) {
+    if matches!(
+        relaxer,
+        Relaxer::Lbfgs | Relaxer::LbfgsMass | Relaxer::LbfgsNetwork
+    ) {
         if spec.friction > 0.0 {
             return Err(SespError::invalid(
                 "relaxer",
@@ -661,6 +671,7 @@ pub fn relax_watched(
         }
         let stiff = |f: &Forces| stiffest(f, k, spec.max_move);
         let precondition = relaxer == Relaxer::LbfgsMass;
+        let by_network = relaxer == Relaxer::LbfgsNetwork;
         let memory = lbfgs_memory(sys.poses.len());
         // halvings before a step is taken as blocked by a jump of the energy
         const LINE_SEARCH: usize = 12;
@@ -720,7 +731,24 @@ pub fn relax_watched(
                 }
                 None => first,
             };
-            scale_by(&mut q, gamma, &inverse_mass);
+            // past its first steps, `lbfgs-network` starts from γ P⁻¹ instead (γ from the
+            // newest pair in P⁻¹'s metric); a failed factorisation keeps the scalar
+            let network = (by_network && steps >= AFTER_STEPS)
+                .then(|| NetworkStiffness::new(&net, &sys.poses, &g, &turns, k))
+                .flatten();
+            match &network {
+                Some(stiffness) => {
+                    let scale = match hist.back() {
+                        Some((sv, yv, _)) => {
+                            dot(sv, yv) / dot(yv, &stiffness.solve(yv)).max(f64::MIN_POSITIVE)
+                        }
+                        None => 1.0,
+                    };
+                    q = stiffness.solve(&q);
+                    q.iter_mut().flatten().for_each(|x| *x *= scale);
+                }
+                None => scale_by(&mut q, gamma, &inverse_mass),
+            }
             for ((sv, yv, rho), a) in hist.iter().zip(alphas.iter().rev()) {
                 let b = rho * dot(yv, &q);
                 for (qi, si) in q.iter_mut().zip(sv) {
@@ -734,8 +762,14 @@ pub fn relax_watched(
             if !(slope > 0.0 && slope.is_finite()) {
                 // not downhill: forget the history, take a plain force step
                 hist.clear();
-                dir = fg.clone();
-                scale_by(&mut dir, first, &inverse_mass);
+                dir = match &network {
+                    Some(stiffness) => stiffness.solve(&fg),
+                    None => {
+                        let mut plain = fg.clone();
+                        scale_by(&mut plain, first, &inverse_mass);
+                        plain
+                    }
+                };
                 slope = dot(&fg, &dir);
             }
             let speed = point_speed(&dir, &g, &r);
@@ -936,7 +970,7 @@ pub fn relax_watched(
                 steps += 1;
             }
         }
-        Relaxer::Lbfgs | Relaxer::LbfgsMass => {}
+        Relaxer::Lbfgs | Relaxer::LbfgsMass | Relaxer::LbfgsNetwork => {}
     }
     // a stalled or stopped relaxation ended short of rest: it is not converged
     let converged = !stalled && !stopped && at_rest(&f, &r, spec, nc, area);
