@@ -11,6 +11,7 @@
 //! built from the contacts that hold; measured in docs/benchmarks.md.
 
 use super::forces::PairContact;
+use super::relax::lever;
 use crate::geometry::Pose;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::Llt;
@@ -20,7 +21,7 @@ use std::collections::BTreeMap;
 /// The floor on P's diagonal, in mean contact stiffnesses: bodies without contacts
 /// (rattlers) and floppy motions get a finite step. Below 1 the soft directions are
 /// amplified and unjammed states near the onset relax more slowly (256 n = 1
-/// half-shapes: floors 0.03 and 0.1 took up to 2× plain L-BFGS's steps on them; 1 and 3
+/// half-shapes: floors 0.03 and 0.1 took up to 2.7× plain L-BFGS's steps on them; 1 and 3
 /// fewer, within 4 % of each other; docs/benchmarks.md).
 pub const FLOOR: f64 = 3.0;
 
@@ -62,15 +63,12 @@ impl NetworkStiffness {
                 let normal = c.patch.bar_normals[bar];
                 let arm_i = [point[0] - origin.x, point[1] - origin.y];
                 let arm_j = [arm_i[0] - c.branch[0], arm_i[1] - c.branch[1]];
-                let lever = |arm: [f64; 2], body: usize| {
-                    if turns[body] {
-                        (arm[0] * normal[1] - arm[1] * normal[0]) / g[body]
-                    } else {
-                        0.0
-                    }
-                };
-                let u_i = [-normal[0], -normal[1], -lever(arm_i, i)];
-                let u_j = [normal[0], normal[1], lever(arm_j, j)];
+                let u_i = [
+                    -normal[0],
+                    -normal[1],
+                    -lever(arm_i, normal, g[i], turns[i]),
+                ];
+                let u_j = [normal[0], normal[1], lever(arm_j, normal, g[j], turns[j])];
                 let share = stiffness / bars as f64;
                 for (row, u_row) in [(i, u_i), (j, u_j)] {
                     for (col, u_col) in [(i, u_i), (j, u_j)] {

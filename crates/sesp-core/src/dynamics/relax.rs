@@ -536,6 +536,16 @@ fn generalised(f: &Forces, g: &[f64], turns: &[bool]) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// The lever of a force along `normal` applied at `arm` from a body's origin, in q
+/// units: (arm × normal) / g, 0 for a body that does not `turn`.
+pub(crate) fn lever(arm: [f64; 2], normal: [f64; 2], g: f64, turns: bool) -> f64 {
+    if turns {
+        (arm[0] * normal[1] - arm[1] * normal[0]) / g
+    } else {
+        0.0
+    }
+}
+
 /// Per-body masses for [`Relaxer::FireMass`] and [`Relaxer::LbfgsMass`], in q-space:
 /// m_i = Σ_c K_c (1 + w_ic²) over i's contacts, K_c the contact's normal stiffness and
 /// w_ic = (arm × n) / g_i its lever arm in q units (0 for a body that does not turn),
@@ -556,11 +566,7 @@ fn masses(net: &Net, poses: &[Pose], g: &[f64], turns: &[bool], k: f64) -> Vec<f
         let (ai, aj) = c.arms(poses);
         let n = c.patch.normal;
         for (b, a) in [(c.i as usize, ai), (c.j as usize, aj)] {
-            let w = if turns[b] {
-                (a[0] * n[1] - a[1] * n[0]) / g[b]
-            } else {
-                0.0
-            };
+            let w = lever(a, n, g[b], turns[b]);
             m[b] += kc * (1.0 + w * w);
         }
     }
